@@ -1,0 +1,75 @@
+# weirlab: SPH and OpenFOAM models of a sharp-crested weir (Lodomez et al. 2014).
+# `make` lists the targets. Variables (override on the command line, e.g. make run-sph CASE=B1 DX=0.02):
+CASE     ?= A2        # Table 1 case: A1 A2 A3 B1 B2 (sets Q and Z); Q/Z below override it
+Q        ?=           # discharge [m^3/s] over the 0.2 m flume (2D runs carry q = Q / 0.2 m); empty: from CASE
+Z        ?=           # initial water depth above the reservoir floor [m]; empty: from CASE
+DX       ?= 0.04      # SPH particle spacing [m] (the paper: 0.01)
+DOMAIN   ?= trim      # SPH domain: full (the paper's) or trim (see README, "Model only what the scene requires")
+CELL     ?= 0.04      # OpenFOAM base cell size [m]
+NP       ?= 1         # OpenFOAM MPI ranks (>1: decomposePar + mpirun + reconstructPar)
+THREADS  ?= 2         # OpenMP threads for the SPH core
+T_END    ?=           # simulated time [s]; empty: the scene's default
+RUN      ?=           # run directory; empty: runs/<solver>/<case>-<resolution>
+OUT      ?= reports/default   # report directory
+
+PY      := .venv/bin/python
+CC      ?= gcc
+CFLAGS  ?= -std=c99 -O3 -march=native -Wall -Wextra -pedantic -fopenmp
+LDLIBS  := -lcjson -lm
+SPH_SRC := $(filter-out sph/main.c,$(wildcard sph/*.c))
+SPH_HDR := $(wildcard sph/*.h)
+C_TESTS := $(patsubst tests/c/%.c,build/%,$(wildcard tests/c/test_*.c))
+
+.DEFAULT_GOAL := help
+.PHONY: help setup build test test-c test-py test-slow run-sph run-foam report sweep bench clean
+
+help:  ## list the targets
+	@awk 'BEGIN{FS=":.*## "} /^[a-z][a-z-]*:.*## /{printf "  make %-10s %s\n", $$1, $$2}' $(MAKEFILE_LIST)
+	@echo "Variables: CASE Q[m^3/s] Z[m] DX[m] DOMAIN CELL[m] NP THREADS T_END[s] RUN OUT (see the top of Makefile)"
+
+.venv/.installed: pyproject.toml scripts/setup.sh
+	scripts/setup.sh
+
+setup: .venv/.installed  ## install what is missing (Debian packages, .venv); idempotent
+
+build: build/sph $(C_TESTS)  ## build the SPH core (build/sph) and its C unit tests
+
+build/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
+	@mkdir -p build
+	$(CC) $(CFLAGS) -o $@ sph/main.c $(SPH_SRC) $(LDLIBS)
+
+build/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
+	@mkdir -p build
+	$(CC) $(CFLAGS) -Isph -o $@ $< $(SPH_SRC) $(LDLIBS)
+
+test: build .venv/.installed  ## all fast tests: C unit tests, then pytest (what CI runs)
+	@$(MAKE) --no-print-directory test-c
+	$(PY) -m pytest -q
+
+test-c: $(C_TESTS)  ## C unit tests of the SPH core
+	@set -e; for t in $(C_TESTS); do echo "== $$t"; $$t; done
+
+test-slow: build .venv/.installed  ## long runs and the extremes (pytest -m slow)
+	$(PY) -m pytest -q -m slow
+
+run-sph: build/sph .venv/.installed  ## SPH weir run (default: A2, coarse, trimmed domain, until the head settles)
+	$(PY) -m sph weir --case $(CASE) $(if $(strip $(Q)),--Q $(Q)) $(if $(strip $(Z)),--z $(Z)) --dx $(DX) \
+	  --domain $(DOMAIN) --threads $(THREADS) $(if $(strip $(T_END)),--t-end $(T_END)) $(if $(strip $(RUN)),-o $(RUN))
+
+run-foam: .venv/.installed  ## OpenFOAM interFoam weir run (default: A2, coarse)
+	$(PY) -m foam_cases --case $(CASE) $(if $(strip $(Q)),--Q $(Q)) $(if $(strip $(Z)),--z $(Z)) --cell $(CELL) \
+	  --np $(NP) $(if $(strip $(T_END)),--t-end $(T_END)) $(if $(strip $(RUN)),-o $(RUN))
+
+report: build/sph .venv/.installed  ## the main job: coarse SPH + coarse OpenFOAM runs (when missing), then the report
+	@test -f runs/sph/A2-dx0.04-trim/summary.json || $(MAKE) --no-print-directory run-sph
+	@test -f runs/foam/A2-cell0.04/summary.json || $(MAKE) --no-print-directory run-foam
+	$(PY) -m compare runs/sph/A2-dx0.04-trim runs/foam/A2-cell0.04 -o $(OUT)
+
+sweep: build/sph .venv/.installed  ## speed-accuracy ladder of both solvers, and its report page
+	$(PY) -m compare sweep -o reports/sweep
+
+bench: build/sph  ## SPH throughput (particle-steps/s per thread count, 2-thread speed-up); not a test
+	$(PY) -m sph bench
+
+clean:  ## remove build products (build/, runs/, reports/); keeps .venv
+	rm -rf build runs reports
