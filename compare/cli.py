@@ -1,0 +1,53 @@
+"""`python -m compare RUN [RUN ...] [-o DIR] [--window T0 T1]`: the report of one or more runs."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .analysis import MAX_FRAMES, analyse
+from .readers import RunError, read_run
+from .report import write_report
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m compare",
+        description="Score SPH and OpenFOAM weir runs against the measurements, the classical weir equations and "
+                    "the paper's nappe equations (Lodomez et al. 2014, Eqs. 1-2), and write a report: "
+                    "DIR/index.html (self-contained), DIR/report.md with PNG figures, DIR/scores.json.",
+        epilog="Runs are told apart by summary.json 'solver' (else by their files). The window defaults to the "
+               "settled part each run reported (summary.json steady.window); a run that did not settle is "
+               "averaged over the second half of its record and the report says so.")
+    p.add_argument("runs", nargs="+", metavar="RUN", help="run directory (runs/sph/NAME or runs/foam/NAME)")
+    p.add_argument("-o", "--out", default="reports/default", metavar="DIR",
+                   help="report directory, replaced as a whole (default: %(default)s)")
+    p.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"),
+                   help="averaging window [s] for every run (the paper: 10 30)")
+    p.add_argument("--max-frames", type=int, default=MAX_FRAMES, metavar="N",
+                   help="at most N frames per run, evenly spread over the window (default: %(default)s)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    if args.runs == ["sweep"] and not Path("sweep").exists():
+        print("compare: the sweep report (python -m compare sweep) is not built yet; "
+              "give run directories", file=sys.stderr)
+        return 2
+    if args.max_frames < 1:
+        print(f"compare: --max-frames: must be >= 1 (got {args.max_frames})", file=sys.stderr)
+        return 2
+    try:
+        analyses = [analyse(read_run(r), args.window, args.max_frames) for r in args.runs]
+        rep = write_report(analyses, args.out)
+    except RunError as exc:
+        print(f"compare: {exc}", file=sys.stderr)
+        return 1
+    for s in rep.scores:
+        refs = ", ".join(f"{r['name']} {100 * r['rel_error']:+.1f}%" for r in s.head_refs[:4])
+        up = f"{s.upper.rms:.4f}" if s.upper else "-"
+        lo = f"{s.lower.rms:.4f}" if s.lower else "-"
+        print(f"{s.run}: h = {s.head:.4f} m ({refs}); nappe RMS upper {up}, lower {lo} [y/h]")
+    print(f"compare: wrote {rep.out}/index.html, report.md, scores.json")
+    return 0

@@ -1,0 +1,273 @@
+"""Reading run directories of both solvers.
+
+SPH (sph/SCENE.md): `summary.json`, `scene.json`, `series.pvd` -> `snapshots/*.vtp`, `probes.csv` (column `head`).
+OpenFOAM (foam_cases): `summary.json` (solver "openfoam"), `case.foam` (pyvista's OpenFOAMReader), time
+directories with alpha.water / p_rgh / U, `head.csv` (t,head).
+Which solver wrote a run: `summary.json` "solver" if present, else the files.
+"""
+from __future__ import annotations
+
+import json
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import pyvista as pv
+
+from .reference import FLUME_WIDTH
+from .settle import Steady
+
+Solver = Literal["sph", "openfoam"]
+
+
+class RunError(Exception):
+    """A run directory that is missing, incomplete or malformed; the message names the file."""
+
+
+@dataclass
+class Run:
+    """One run directory, read. Times in s, lengths in m, discharge in m^3/s."""
+
+    path: Path
+    solver: Solver
+    name: str
+    summary: dict
+    Q: float | None  # discharge over the flume [m^3/s] (a 2D run carries q = Q / FLUME_WIDTH)
+    resolution: float  # SPH particle spacing dx or OpenFOAM base cell size [m]
+    h_over_dx: float | None  # SPH smoothing length / dx [-]; None for OpenFOAM
+    probe_t: np.ndarray  # [s] head-gauge sample times
+    probe_head: np.ndarray  # [m] free-surface elevation at the gauge (head above the crest)
+    steady: Steady  # as the run reported it in summary.json
+    frame_times: np.ndarray  # [s] times of the snapshots (SPH) or written time directories (OpenFOAM)
+    frame_files: list[Path] = field(default_factory=list)  # SPH: one .vtp per frame time
+    P: float | None = None  # weir height of the model [m] (a trimmed domain may be shallower than 2.8 m)
+    _reader: pv.OpenFOAMReader | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def label(self) -> str:
+        """Short label: solver, name and resolution."""
+        return f"{'SPH' if self.solver == 'sph' else 'VOF'} {self.name} ({self.resolution_label})"
+
+    @property
+    def resolution_label(self) -> str:
+        return f"dx={self.resolution:g} m" if self.solver == "sph" else f"cell={self.resolution:g} m"
+
+    def window(self, override: tuple[float, float] | None = None) -> tuple[tuple[float, float], str]:
+        """The averaging window [s] and where it came from: --window, else summary.json steady.window,
+        else (run not settled) the second half of the gauge record."""
+        if override is not None:
+            t0, t1 = float(override[0]), float(override[1])
+            if not t1 > t0:
+                raise RunError(f"--window: T1 must be > T0 (got {t0} {t1})")
+            return (t0, t1), "--window"
+        if self.steady.settled and self.steady.window:
+            t0, t1 = float(self.steady.window[0]), float(self.steady.window[1])
+            # the window runs to the end of the run: a frame written at the very end, after the last
+            # gauge sample, belongs to it
+            if self.probe_t.size and t1 >= self.probe_t[-1] - 1e-9 and self.frame_times.size:
+                t1 = max(t1, float(self.frame_times[-1]))
+            return (t0, t1), "summary.json steady.window"
+        t = self.probe_t if self.probe_t.size else self.frame_times
+        if t.size == 0:
+            raise RunError(f"{self.path}: no gauge samples and no frames: no window to average over")
+        t0, t1 = float(t[0]), float(t[-1])
+        return (0.5 * (t0 + t1), t1), "NOT SETTLED: second half of the run"
+
+    def frames_in(self, window: tuple[float, float]) -> np.ndarray:
+        """Indices of the frames with window[0] <= t <= window[1] (1e-9 s slack)."""
+        t0, t1 = window
+        return np.flatnonzero((self.frame_times >= t0 - 1e-9) & (self.frame_times <= t1 + 1e-9))
+
+    def sph_particles(self, i: int) -> pv.PolyData:
+        """SPH frame i: the particles (points, point data velocity/pressure/density/kind)."""
+        if self.solver != "sph":
+            raise TypeError("sph_particles: not an SPH run")
+        path = self.frame_files[i]
+        try:
+            mesh = pv.read(path)
+        except Exception as exc:  # a truncated or foreign file
+            raise RunError(f"{path}: cannot read ({exc})") from exc
+        for key in ("kind",):
+            if key not in mesh.point_data:
+                raise RunError(f"{path}: no point data '{key}'")
+        return mesh
+
+    def foam_mesh(self, i: int) -> pv.UnstructuredGrid:
+        """OpenFOAM frame i: the internal mesh with cell and point data (alpha.water, p_rgh, U, ...)."""
+        if self.solver != "openfoam":
+            raise TypeError("foam_mesh: not an OpenFOAM run")
+        if self._reader is None:
+            self._reader = _foam_reader(self.path)
+            try:  # the internal mesh only: no boundary patches
+                self._reader.disable_all_patch_arrays()
+                self._reader.enable_patch_array("internalMesh")
+            except (KeyError, ValueError, AttributeError):
+                pass
+        reader = self._reader
+        reader.set_active_time_value(float(self.frame_times[i]))
+        data = reader.read()
+        mesh = data["internalMesh"]
+        if "alpha.water" not in mesh.cell_data:
+            raise RunError(f"{self.path}: time {self.frame_times[i]:g} has no alpha.water")
+        return mesh
+
+
+def _need(path: Path) -> Path:
+    if not path.is_file():
+        raise RunError(f"{path}: missing (incomplete run?)")
+    return path
+
+
+def _json(path: Path) -> dict:
+    try:
+        data = json.loads(_need(path).read_text())
+    except json.JSONDecodeError as exc:
+        raise RunError(f"{path}: not valid JSON ({exc})") from exc
+    if not isinstance(data, dict):
+        raise RunError(f"{path}: expected a JSON object")
+    return data
+
+
+def _csv(path: Path, column: str) -> tuple[np.ndarray, np.ndarray]:
+    """Columns t and `column` of a CSV file with a header row."""
+    lines = _need(path).read_text().splitlines()
+    if not lines:
+        raise RunError(f"{path}: empty")
+    header = [h.strip() for h in lines[0].split(",")]
+    for key in ("t", column):
+        if key not in header:
+            raise RunError(f"{path}: no column '{key}' (header: {','.join(header)})")
+    it, ic = header.index("t"), header.index(column)
+    t, y = [], []
+    for n, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        cells = line.split(",")
+        if len(cells) <= max(it, ic):  # a row cut short by a live writer: ignore the last one only
+            if n == len(lines):
+                continue
+            raise RunError(f"{path}: line {n}: {len(cells)} columns, header has {len(header)}")
+        try:
+            t.append(float(cells[it]))
+            y.append(float(cells[ic]))
+        except ValueError as exc:
+            raise RunError(f"{path}: line {n}: {exc}") from exc
+    return np.array(t), np.array(y)
+
+
+def _steady(summary: dict, path: Path) -> Steady:
+    s = summary.get("steady")
+    if not isinstance(s, dict):
+        return Steady(False, None, None, None, None)
+    win = s.get("window")
+    if win is not None and (not isinstance(win, (list, tuple)) or len(win) != 2):
+        raise RunError(f"{path}: steady.window: expected [t0, t1] (got {win!r})")
+    return Steady(bool(s.get("settled", False)), s.get("t_settled"),
+                  (float(win[0]), float(win[1])) if win else None, s.get("mean"), s.get("std"))
+
+
+def _pvd(path: Path) -> tuple[np.ndarray, list[Path]]:
+    try:
+        root = ET.parse(_need(path)).getroot()
+    except ET.ParseError as exc:
+        raise RunError(f"{path}: not a VTK collection ({exc})") from exc
+    items = []
+    for ds in root.iter("DataSet"):
+        f = path.parent / ds.get("file", "")
+        items.append((float(ds.get("timestep", "nan")), f))
+    items.sort(key=lambda it: it[0])
+    for _, f in items:
+        _need(f)
+    return np.array([t for t, _ in items]), [f for _, f in items]
+
+
+def _foam_reader(path: Path) -> pv.OpenFOAMReader:
+    foam = path / "case.foam"
+    if not foam.is_file():
+        raise RunError(f"{foam}: missing (incomplete run?)")
+    reader = pv.OpenFOAMReader(str(foam))
+    reader.cell_to_point_creation = True
+    reader.skip_zero_time = True
+    if not any(p.is_dir() and _is_number(p.name) and float(p.name) > 0 for p in path.iterdir()) and \
+            (path / "processor0").is_dir():
+        reader.case_type = "decomposed"
+    return reader
+
+
+def _is_number(s: str) -> bool:
+    try:
+        return math.isfinite(float(s))
+    except ValueError:
+        return False
+
+
+def detect_solver(path: Path) -> Solver:
+    """The solver that wrote the run directory `path`."""
+    path = Path(path)
+    if not path.is_dir():
+        raise RunError(f"{path}: no such run directory")
+    summary = path / "summary.json"
+    if summary.is_file():
+        data = _json(summary)
+        solver = data.get("solver")
+        if solver is None and str(data.get("format", "")).startswith("weirlab-sph"):
+            solver = "sph"  # the SPH core's summary: "format": "weirlab-sph-summary/1"
+        if solver in ("sph", "openfoam"):
+            return solver
+        if solver is not None:
+            raise RunError(f"{summary}: solver: expected 'sph' or 'openfoam' (got {solver!r})")
+    if (path / "series.pvd").is_file() or (path / "scene.json").is_file():
+        return "sph"
+    if (path / "case.foam").is_file() or (path / "system" / "controlDict").is_file():
+        return "openfoam"
+    raise RunError(f"{path}: neither an SPH run (series.pvd, scene.json) nor an OpenFOAM run (case.foam)")
+
+
+def read_run(path: str | Path) -> Run:
+    """Read a run directory of either solver (frames are loaded later, one at a time)."""
+    path = Path(path)
+    solver = detect_solver(path)
+    return _read_sph(path) if solver == "sph" else _read_foam(path)
+
+
+def _read_sph(path: Path) -> Run:
+    summary = _json(path / "summary.json")
+    scene = _json(path / "scene.json")
+    num = scene.get("numerics", {})
+    try:
+        dx = float(num["dx"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise RunError(f"{path / 'scene.json'}: numerics.dx: missing or not a number") from exc
+    h_over_dx = float(num.get("h_over_dx", 1.3))
+    Q = summary.get("Q")
+    if Q is None:
+        qs = [float(i.get("q", 0.0)) for i in scene.get("inlets", [])]
+        Q = sum(qs) * FLUME_WIDTH if qs else None  # q per unit width [m^2/s] -> Q over the flume [m^3/s]
+    probe = scene.get("run", {}).get("steady", {}).get("probe", "head")
+    t, y = _csv(path / "probes.csv", probe)
+    times, files = _pvd(path / "series.pvd")
+    # weir height: the crest (y = 0) above the lowest wall point (the reservoir floor)
+    ys = [pt[1] for w in scene.get("walls", []) for pt in w.get("polyline", [])]
+    P = -min(ys) if ys and min(ys) < 0 and scene.get("inlets") else None
+    return Run(path, "sph", str(scene.get("name", path.name)), summary, None if Q is None else float(Q), dx,
+               h_over_dx, t, y, _steady(summary, path / "summary.json"), times, files, P=P)
+
+
+def _read_foam(path: Path) -> Run:
+    summary = _json(path / "summary.json")
+    t, y = _csv(path / "head.csv", "head")
+    reader = _foam_reader(path)
+    times = np.array(sorted(float(v) for v in reader.time_values))
+    if times.size == 0:
+        raise RunError(f"{path}: no written time directories (besides 0)")
+    cell = summary.get("cell")
+    if cell is None:
+        raise RunError(f"{path / 'summary.json'}: cell: missing")
+    Q = summary.get("Q")
+    P = summary.get("parameters", {}).get("P") if isinstance(summary.get("parameters"), dict) else None
+    return Run(path, "openfoam", str(summary.get("name", path.name)), summary,
+               None if Q is None else float(Q), float(cell), None, t, y,
+               _steady(summary, path / "summary.json"), times, P=None if P is None else float(P))

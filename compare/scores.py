@@ -1,0 +1,157 @@
+"""Scores of an analysed run against the measurements, the weir equations and the paper's nappe equations.
+
+Heads: relative error (h_run - h_ref) / h_ref against the measured head at the run's discharge (when one was
+measured), each classical weir equation at the experiment's P = 2.8 m (always) and, for a model weir of
+another height (a trimmed domain), at the model's P too, and the paper's SPH heads at that discharge (a
+reference row, not a target). Nappes: deviations in y/h of the time-mean profile from Eq. 1 (upper, -1 < x/h < 2) and
+Eq. 2 (lower, 0 < x/h < 1.5), on the stations inside those ranges, x and y divided by the run's OWN head
+(and, separately, by the measured head); the lower nappe's apex; the distance between SPH and VOF
+time-mean profiles at the same discharge.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .analysis import Analysis
+from .reference import (LOWER_RANGE, UPPER_RANGE, WEIR_EQUATIONS, WEIR_HEIGHT, WES_APEX, lower_nappe,
+                        lower_nappe_apex, measured_head, paper_sph, upper_nappe)
+
+
+@dataclass(frozen=True)
+class NappeScore:
+    """Deviation d = y/h - Eq(x/h) of a profile over an equation's validity range, in units of h [-]."""
+
+    rms: float
+    max: float  # max |d|
+    bias: float  # mean d (> 0: above the equation)
+    coverage: float  # fraction of the range's stations where the profile was found [-]
+    n: int  # stations used
+
+
+def nappe_score(x: np.ndarray, y: np.ndarray, h: float, which: str) -> NappeScore:
+    """Score the profile y(x) [m] against Eq. 1 ('upper') or Eq. 2 ('lower'), normalised by h [m]."""
+    eq, (lo, hi) = (upper_nappe, UPPER_RANGE) if which == "upper" else (lower_nappe, LOWER_RANGE)
+    xh = np.asarray(x) / h
+    inside = (xh > lo) & (xh < hi)
+    d = np.asarray(y)[inside] / h - eq(xh[inside])
+    ok = np.isfinite(d)
+    if not ok.any():
+        return NappeScore(math.nan, math.nan, math.nan, 0.0, 0)
+    d = d[ok]
+    return NappeScore(float(np.sqrt(np.mean(d * d))), float(np.max(np.abs(d))), float(np.mean(d)),
+                      float(ok.sum() / max(inside.sum(), 1)), int(ok.sum()))
+
+
+def apex(x: np.ndarray, y: np.ndarray, h: float) -> tuple[float, float] | None:
+    """The highest point (x/h, y/h) of a lower-nappe profile inside 0 < x/h < 1.5, refined by a parabola
+    through the top station and its neighbours; None if the profile has no interior maximum."""
+    xh = np.asarray(x) / h
+    yh = np.asarray(y) / h
+    ok = np.isfinite(yh) & (xh > LOWER_RANGE[0]) & (xh < LOWER_RANGE[1])
+    if ok.sum() < 3:
+        return None
+    xs, ys = xh[ok], yh[ok]
+    k = int(np.argmax(ys))
+    if k == 0 or k == len(ys) - 1:
+        return None
+    a, b, c = np.polyfit(xs[k - 1:k + 2], ys[k - 1:k + 2], 2)
+    if a >= 0:
+        return float(xs[k]), float(ys[k])
+    xv = -b / (2 * a)
+    return float(xv), float(np.polyval([a, b, c], xv))
+
+
+@dataclass
+class RunScores:
+    """Everything scored for one run."""
+
+    run: str
+    solver: str
+    path: str
+    resolution: float  # [m]
+    Q: float | None  # [m^3/s]
+    P: float | None  # the model's weir height [m] when the run says
+    window: tuple[float, float]  # [s]
+    window_source: str
+    n_frames: int
+    head: float  # [m] the run's own head (gauge record over the window)
+    head_std: float  # [m] its standard deviation over the window
+    head_surface: float  # [m] the surfaces' elevation at the gauge, time mean
+    head_refs: list[dict] = field(default_factory=list)  # {name, kind, head, rel_error}
+    upper: NappeScore | None = None  # normalised by the run's own head
+    lower: NappeScore | None = None
+    upper_measured: NappeScore | None = None  # normalised by the measured head
+    lower_measured: NappeScore | None = None
+    apex: tuple[float, float] | None = None  # (x/h, y/h), own head
+    apex_eq2: tuple[float, float] = field(default_factory=lower_nappe_apex)
+    apex_wes: tuple[float, float] = WES_APEX
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def score_run(a: Analysis) -> RunScores:
+    """Head and nappe scores of one analysed run."""
+    run = a.run
+    h = a.head
+    refs = []
+    hm = measured_head(run.Q)
+    if hm is not None:
+        refs.append({"name": "measured", "kind": "measurement", "head": hm, "rel_error": (h - hm) / hm})
+    if run.Q:
+        for eq in WEIR_EQUATIONS:
+            he = eq.head(run.Q)
+            refs.append({"name": eq.name, "kind": "weir equation", "head": he, "rel_error": (h - he) / he})
+        if run.P is not None and abs(run.P - WEIR_HEIGHT) > 1e-6:  # a model weir of another height
+            for eq in WEIR_EQUATIONS:
+                he = eq.head(run.Q, P=run.P)
+                refs.append({"name": f"{eq.name} at the model's P = {run.P:g} m", "kind": "weir equation, model P",
+                             "head": he, "rel_error": (h - he) / he})
+        for p in paper_sph(run.Q):
+            refs.append({"name": f"paper SPH {p.name} (z={p.z:g} m)", "kind": "paper SPH", "head": p.head,
+                         "rel_error": (h - p.head) / p.head})
+    x = a.profiles.x
+    up, _, _ = a.profiles.stat("upper")
+    low, _, _ = a.profiles.stat("lower")
+    s = RunScores(run.name, run.solver, str(run.path), run.resolution, run.Q, run.P, a.window, a.window_source,
+                  int(len(a.frames)), h, a.head_probe_std, a.head_surface, refs)
+    if math.isfinite(h) and h > 0:
+        s.upper = nappe_score(x, up, h, "upper")
+        s.lower = nappe_score(x, low, h, "lower")
+        s.apex = apex(x, low, h)
+    if hm is not None:
+        s.upper_measured = nappe_score(x, up, hm, "upper")
+        s.lower_measured = nappe_score(x, low, hm, "lower")
+    return s
+
+
+def profile_distance(a: Analysis, b: Analysis) -> dict:
+    """Vertical distance between the time-mean profiles of two runs (e.g. SPH and VOF at one discharge),
+    each normalised by its own head, at a's stations inside each equation's range: RMS and max of
+    |y_a/h_a - y_b/h_b| [-], and the RMS in metres at the mean head."""
+    out = {"a": a.run.name, "b": b.run.name}
+    for which, (lo, hi) in (("upper", UPPER_RANGE), ("lower", LOWER_RANGE)):
+        ya, _, _ = a.profiles.stat(which)
+        yb, _, _ = b.profiles.stat(which)
+        xa, xb = a.profiles.x / a.head, b.profiles.x / b.head
+        okb = np.isfinite(yb)
+        if okb.sum() < 2:
+            out[which] = {"rms": math.nan, "max": math.nan, "rms_m": math.nan, "n": 0}
+            continue
+        yb_at = np.interp(xa, xb[okb], yb[okb] / b.head, left=np.nan, right=np.nan)
+        # no interpolation across gaps wider than two stations of b
+        xo = xb[okb]
+        j = np.clip(np.searchsorted(xo, xa), 1, len(xo) - 1)
+        gap = xo[j] - xo[j - 1]
+        d = ya / a.head - np.where(gap <= 2.5 * (xb[1] - xb[0]), yb_at, np.nan)
+        sel = (xa > lo) & (xa < hi) & np.isfinite(d)
+        if not sel.any():
+            out[which] = {"rms": math.nan, "max": math.nan, "rms_m": math.nan, "n": 0}
+            continue
+        rms = float(np.sqrt(np.mean(d[sel] ** 2)))
+        out[which] = {"rms": rms, "max": float(np.max(np.abs(d[sel]))),
+                      "rms_m": rms * 0.5 * (a.head + b.head), "n": int(sel.sum())}
+    return out

@@ -1,0 +1,95 @@
+"""python -m foam_cases: run the interFoam weir model (see foam_cases/README.md)."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from foam_cases.case import CASES, SETTLE, ParameterError, Parameters, rehbock_start, run
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="python -m foam_cases",
+        description="OpenFOAM interFoam (VOF) model of the sharp-crested weir of Lodomez et al. (2014): "
+        "copies the template foam_cases/weir into a run directory, meshes meshes/weir.geo with gmsh, runs "
+        "interFoam, writes RUN/head.csv (head at x = -1.5 m over time) and RUN/summary.json. Stops once the "
+        f"head has settled (compare.settle, window {SETTLE['window']} s, tol {SETTLE['tol']} m, "
+        f"t_min {SETTLE['t_min']} s) plus one window, or at --t-end.")
+    ap.add_argument("--case", default="A2", help=f"Table 1 case, one of {', '.join(CASES)} (sets Q and z; "
+                    "default A2)")
+    ap.add_argument("--Q", type=float, help="discharge [m^3/s] over the 0.2 m flume (overrides the case)")
+    ap.add_argument("--z", type=float, help="initial water depth above the reservoir floor [m] (overrides "
+                    "the case)")
+    ap.add_argument("--init", choices=("case", "rehbock"), default="case",
+                    help="initial state: 'case' still water at depth z (Table 1, default); 'rehbock' the "
+                    "reservoir at the Rehbock head moving at Q/(width (P+h)), which settles sooner")
+    ap.add_argument("--cell", type=float, default=0.04, help="cell size at the free surface and the crest "
+                    "[m] (default 0.04); the far field coarsens to max(4 cell, 0.12) <= 0.16 m")
+    ap.add_argument("--np", type=int, default=1, help="MPI ranks (>1: decomposePar method simple, mpirun, "
+                    "reconstructPar; default 1)")
+    ap.add_argument("--t-end", type=float, default=30.0, help="longest simulated time [s] (default 30)")
+    ap.add_argument("--no-stop", action="store_true", help="run to --t-end even once the head has settled")
+    ap.add_argument("--L-res", type=float, default=5.0, help="reservoir length [m] (default 5, the paper's)")
+    ap.add_argument("--y-down", type=float, default=None, help="level of the open bottom under the jet [m] "
+                    "(default -P, the full fall)")
+    ap.add_argument("--lc-far", type=float, default=None, help="largest cell [m] (default from --cell)")
+    ap.add_argument("--lc-plate", type=float, default=None, help="width of the cells beside the plate [m] "
+                    "(default cell/2)")
+    ap.add_argument("--grow", type=float, default=1.15, help="cell size ratio in the graded blocks [-]")
+    ap.add_argument("-o", "--output", type=Path, help="run directory (default runs/foam/<case>-cell<cell>)")
+    ap.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    if args.case not in CASES:
+        print(f"foam_cases: --case: unknown case (got {args.case!r}; known: {', '.join(CASES)})",
+              file=sys.stderr)
+        return 2
+    Q0, z0 = CASES[args.case]
+    Q = Q0 if args.Q is None else args.Q
+    z = z0 if args.z is None else args.z
+    name = args.case if (Q, z) == (Q0, z0) else f"Q{Q * 1000:g}-z{z:g}"
+    U0 = 0.0
+    if args.init == "rehbock":
+        if args.z is not None:
+            print(f"foam_cases: --z: not with --init rehbock (got --z {args.z})", file=sys.stderr)
+            return 2
+        if Q > 0:
+            z, U0 = rehbock_start(Q)["z"], rehbock_start(Q)["U0"]
+        name = (args.case if Q == Q0 else f"Q{Q * 1000:g}") + "-rehbock"
+    # fields about every 5 s, and always at the end time (reconstructPar needs a time to reconstruct)
+    write = args.t_end / max(1, round(args.t_end / 5.0)) if args.t_end > 0 else 5.0
+    kw = dict(Q=Q, z=z, U0=U0, endTime=args.t_end, writeInterval=write, nProcs=args.np, L_res=args.L_res, grow=args.grow)
+    if args.y_down is not None:
+        kw["y_down"] = args.y_down
+    try:
+        for key, v in (("--cell", args.cell), ("--t-end", args.t_end), ("--L-res", args.L_res)):
+            if not v > 0:
+                raise ParameterError(f"foam_cases: {key}: must be > 0 (got {v})")
+        if args.Q is not None and not Q > 0:
+            raise ParameterError(f"foam_cases: --Q: discharge must be > 0 [m^3/s] (got {Q})")
+        p = Parameters.for_cell(args.cell, **kw)
+        for key in ("lc_far", "lc_plate"):
+            if getattr(args, key) is not None:
+                p = Parameters(**{**p.as_dict(), key: getattr(args, key)})
+        p.validate("foam_cases")
+        out = args.output or Path("runs") / "foam" / f"{name}-cell{args.cell:g}"
+        s = run(out, p, case=name, stop_at_steady=not args.no_stop,
+                progress=None if not args.quiet else False)
+    except ParameterError as e:
+        print(e if str(e).startswith("foam_cases") else f"foam_cases: {e}", file=sys.stderr)
+        return 2
+    st = s["steady"]
+    head = f"{st['mean']:.4f} m (settled at {st['t_settled']:.1f} s)" if st["settled"] else "not settled"
+    mb = s["mass_balance"]["error"]
+    print(f"{out}: {s['status']}, {s['cells']} cells, {s['wall_time_s']:.0f} s wall, head {head}"
+          + (f", measured {s['head_measured']} m" if s["head_measured"] else "")
+          + (f", mass balance error {100 * mb:.2f} %" if mb is not None else ""))
+    return 0 if s["status"] == "ok" else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,511 @@
+"""The interFoam weir case: parameters, run directory, post-processing.
+
+The template `foam_cases/weir/` is an ordinary OpenFOAM case (0.orig, constant, system, Allrun, Allclean)
+whose every value comes from ONE dictionary, `system/parameters`, `#include`d where needed. This module
+writes that dictionary from typed `Parameters`, copies the template into a run directory, runs `Allrun`
+(gmsh + gmshToFoam + changeDictionary + setFields + interFoam, or decomposePar + mpirun + reconstructPar),
+watches the head at the gauge while it runs (optionally stopping once it has settled, by the rule of
+`compare.settle`), and writes `head.csv` and `summary.json`.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from compare.settle import settle
+
+__all__ = [
+    "CASES", "MEASURED_HEAD", "SETTLE", "Parameters", "ParameterError", "rehbock_head", "rehbock_start",
+    "parameters_text", "prepare", "run", "read_head", "read_fluxes", "summarize",
+]
+
+TEMPLATE = Path(__file__).resolve().parent / "weir"
+REPO = Path(__file__).resolve().parent.parent
+GEOMETRY = REPO / "meshes" / "weir.geo"
+FOAM_DIR = "/usr/share/openfoam"  # WM_PROJECT_DIR of Debian's openfoam (v1912)
+
+# Table 1 of Lodomez et al. (2014): discharge Q [m^3/s] over the 0.2 m flume, initial depth z [m]
+CASES: dict[str, tuple[float, float]] = {
+    "A1": (0.156, 3.3),
+    "A2": (0.156, 3.0),
+    "A3": (0.156, 2.8),
+    "B1": (0.089, 2.8),
+    "B2": (0.111, 3.0),
+}
+# measured heads 1.5 m upstream [m] by discharge [m^3/s] (the paper, section 4 and Table 2)
+MEASURED_HEAD: dict[float, float] = {0.156: 0.565, 0.111: 0.474, 0.089: 0.406}
+# the steady rule (compare.settle) as applied to the head series: window W [s], tol [m], t_min [s].
+# W = 2 s spans about one seiche period of the reservoir (2 L / sqrt(g (P + h)) = 1.7 s); tol = 1 mm
+# is 0.2-0.3 % of the heads; t_min = 2 s skips the start.
+SETTLE: dict[str, float] = {"window": 2.0, "tol": 1e-3, "t_min": 2.0}
+
+
+class ParameterError(ValueError):
+    """A bad run parameter; the message names the key and the value."""
+
+
+def rehbock_head(Q: float, P: float = 2.8, width: float = 0.2, g: float = 9.81) -> float:
+    """Head h [m] of Rehbock (1929): Q = Cd (2/3) sqrt(2 g) b h^1.5, Cd = 0.611 + 0.08 h / P."""
+    h = (Q / (0.611 * 2.0 / 3.0 * math.sqrt(2.0 * g) * width)) ** (2.0 / 3.0)
+    for _ in range(100):  # fixed point, contracts fast (h/P small)
+        h = (Q / ((0.611 + 0.08 * h / P) * 2.0 / 3.0 * math.sqrt(2.0 * g) * width)) ** (2.0 / 3.0)
+    return h
+
+
+# (key, unit, comment) in the order written; values come from Parameters
+_SPEC: list[tuple[str, str, str, str]] = [
+    ("Flow", "Q", "m^3/s", "discharge over the flume (the slab is `width` thick: the inlet flow rate)"),
+    ("", "z", "m", "initial water depth above the reservoir floor (Table 1)"),
+    ("", "U0", "m/s", "initial x-velocity of the reservoir water (0: still water)"),
+    ("Geometry (the names and meanings of meshes/weir.geo)", "P", "m", "weir height above the reservoir floor"),
+    ("", "L_res", "m", "reservoir length upstream of the plate"),
+    ("", "t_plate", "m", "plate thickness at the crest"),
+    ("", "x_down", "m", "downstream extent of the domain from the crest"),
+    ("", "y_down", "m", "level of the open downstream bottom (outlet)"),
+    ("", "y_top", "m", "top of the domain above the crest"),
+    ("", "x_gauge", "m", "head-gauge station"),
+    ("", "width", "m", "flume width = slab thickness"),
+    ("Mesh (meshes/weir.geo, dim3 = 1)", "lc", "m", "cell size in the band above the crest (free surface, nappe)"),
+    ("", "lc_far", "m", "largest cell, far from the surface and the jet"),
+    ("", "lc_plate", "m", "width of the cells beside the plate"),
+    ("", "grow", "-", "size ratio of neighbouring cells in the graded blocks"),
+    ("Fluids (water and air at 20 C)", "rho_water", "kg/m^3", "water density"),
+    ("", "nu_water", "m^2/s", "water kinematic viscosity"),
+    ("", "rho_air", "kg/m^3", "air density"),
+    ("", "nu_air", "m^2/s", "air kinematic viscosity"),
+    ("", "sigma", "N/m", "surface tension"),
+    ("", "g", "m/s^2", "gravity"),
+    ("Time", "endTime", "s", "simulated time (the driver may stop earlier, once the head has settled)"),
+    ("", "writeInterval", "s", "field output interval"),
+    ("", "probeInterval", "s", "head sampling interval"),
+    ("", "maxCo", "-", "Courant number limit"),
+    ("", "maxAlphaCo", "-", "interface Courant number limit"),
+    ("", "maxDeltaT", "s", "largest time step"),
+    ("", "nProcs", "-", "MPI ranks (decomposePar, method simple: slabs along x)"),
+]
+
+_DERIVED = """\
+// Derived (#eval: #calc compiles code, and OpenFOAM refuses that as root)
+level       #eval{ $z - $P };          // initial free-surface elevation above the crest [m]
+xIn         #eval{ -$L_res - 1 };      // a point upstream of the inlet [m]
+yLow        #eval{ -$P - 1 };          // a point below the floor [m]
+zMid        #eval{ 0.5*$width };       // mid-plane of the slab [m]
+gaugeBottom #eval{ -0.5*$P };          // lower end of the gauge column, always under water [m]
+gaugeTop    #eval{ $y_top - 1e-6 };    // upper end of the gauge column [m]
+gNeg        #eval{ -$g };              // [m/s^2]
+"""
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Every value of `system/parameters` (SI units; see _SPEC for each one's meaning)."""
+
+    Q: float = 0.156
+    z: float = 3.0
+    U0: float = 0.0
+    P: float = 2.8
+    L_res: float = 5.0
+    t_plate: float = 0.002
+    x_down: float = 1.6
+    y_down: float = -2.8
+    y_top: float = 0.9
+    x_gauge: float = -1.5
+    width: float = 0.2
+    lc: float = 0.04
+    lc_far: float = 0.16
+    lc_plate: float = 0.02
+    grow: float = 1.15
+    rho_water: float = 1000.0
+    nu_water: float = 1e-6
+    rho_air: float = 1.2
+    nu_air: float = 1.5e-5
+    sigma: float = 0.07
+    g: float = 9.81
+    endTime: float = 30.0
+    writeInterval: float = 5.0
+    probeInterval: float = 0.05
+    maxCo: float = 0.9
+    maxAlphaCo: float = 0.9
+    maxDeltaT: float = 0.01
+    nProcs: int = 1
+
+    @classmethod
+    def for_cell(cls, lc: float, **kw) -> "Parameters":
+        """Parameters whose mesh sizes follow the surface cell size lc: lc_far = max(4 lc, 0.12 m)
+        (capped at 0.16 m), lc_plate = lc/2."""
+        far = min(max(4.0 * lc, 0.12), 0.16) if lc > 0 else lc
+        return cls(lc=lc, lc_far=max(far, lc), lc_plate=lc / 2.0, **kw)
+
+    def validate(self, source: str = "parameters") -> None:
+        """Raise ParameterError naming the key and the value of the first bad one."""
+        def bad(key: str, what: str) -> None:
+            raise ParameterError(f"{source}: {key}: {what} (got {getattr(self, key)!r})")
+        for key in ("Q", "z", "P", "L_res", "t_plate", "x_down", "y_top", "width", "lc", "lc_far",
+                    "lc_plate", "rho_water", "nu_water", "rho_air", "nu_air", "g", "endTime",
+                    "writeInterval", "probeInterval", "maxCo", "maxAlphaCo", "maxDeltaT"):
+            v = getattr(self, key)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                bad(key, "must be a finite number > 0")
+        if not (math.isfinite(self.U0) and abs(self.U0) < 5.0):
+            bad("U0", "must be finite and |U0| < 5 m/s")
+        if self.sigma < 0:
+            bad("sigma", "must be >= 0")
+        if not self.y_down < 0:
+            bad("y_down", "must be below the crest (< 0)")
+        if self.y_down < -self.P:
+            bad("y_down", f"must not be below the reservoir floor (-P = {-self.P})")
+        if not -self.L_res < self.x_gauge < 0:
+            bad("x_gauge", f"must lie in the reservoir (-L_res = {-self.L_res} < x_gauge < 0)")
+        if self.z > self.P + self.y_top:
+            bad("z", f"initial depth above the top of the domain (P + y_top = {self.P + self.y_top})")
+        if self.z <= self.P / 2:
+            bad("z", f"must keep the gauge column bottom (-P/2) and the inlet wet (> P/2 = {self.P / 2})")
+        if self.lc_far < self.lc:
+            bad("lc_far", f"must be >= lc = {self.lc}")
+        if self.lc > self.y_top / 4:
+            bad("lc", f"must resolve the band above the crest (<= y_top/4 = {self.y_top / 4})")
+        if not self.grow >= 1.0:
+            bad("grow", "must be >= 1")
+        if not (isinstance(self.nProcs, int) and self.nProcs >= 1):
+            bad("nProcs", "must be an integer >= 1")
+        if self.probeInterval > self.endTime:
+            bad("probeInterval", f"must not exceed endTime = {self.endTime}")
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def rehbock_start(Q: float, P: float = 2.8, width: float = 0.2, g: float = 9.81) -> dict[str, float]:
+    """A start close to the steady state: the reservoir filled to the Rehbock head above the crest and
+    moving at the mean approach velocity Q / (width (P + h))."""
+    h = rehbock_head(Q, P, width, g)
+    return {"z": P + h, "U0": Q / (width * (P + h))}
+
+
+def _fmt(v: float | int) -> str:
+    return str(v) if isinstance(v, int) else f"{v:.10g}"
+
+
+def parameters_text(p: Parameters) -> str:
+    """The text of `system/parameters` for p (the template's own file is parameters_text(Parameters()))."""
+    lines = [
+        "/*--------------------------------*- C++ -*----------------------------------*\\",
+        "  weirlab: interFoam (OpenFOAM v1912) model of the sharp-crested weir of Lodomez et al. (2014)",
+        "\\*---------------------------------------------------------------------------*/",
+        "FoamFile", "{", "    version     2.0;", "    format      ascii;", "    class       dictionary;",
+        '    location    "system";', "    object      parameters;", "}",
+        "// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //", "",
+        "// The one parameter dictionary of the case: every dictionary that needs a value #includes this file,",
+        "// and Allrun hands the geometry and mesh values to gmsh (meshes/weir.geo) through foamDictionary.",
+        "// python -m foam_cases writes it for each run (foam_cases/case.py); these defaults: A2, coarse mesh.",
+    ]
+    for section, key, unit, comment in _SPEC:
+        if section:
+            lines += ["", f"// {section}"]
+        lines.append(f"{key:<13} {_fmt(getattr(p, key)) + ';':<12} // {comment} [{unit}]")
+    lines += ["", _DERIVED.rstrip("\n"), "",
+              "// ************************************************************************* //", ""]
+    return "\n".join(lines)
+
+
+def _env(cwd: Path | None = None) -> dict[str, str]:
+    """Environment for OpenFOAM and gmsh, run in cwd (OpenFOAM warns when PWD is not the cwd)."""
+    env = dict(os.environ)
+    if cwd is not None:
+        env["PWD"] = str(Path(cwd).resolve())
+    env.setdefault("WM_PROJECT_DIR", FOAM_DIR)
+    venv_bin = REPO / ".venv" / "bin"
+    if (venv_bin / "gmsh").exists():  # gmsh 4.15 of the venv before Debian's 4.8
+        env["PATH"] = f"{venv_bin}{os.pathsep}{env.get('PATH', '')}"
+    return env
+
+
+def prepare(run_dir: Path, p: Parameters) -> Path:
+    """Validate p, then copy the template into run_dir (replacing an earlier run there) and write its
+    parameter dictionary and geometry. Nothing is created when p is bad."""
+    p.validate()
+    run_dir = Path(run_dir)
+    try:
+        run_dir.resolve().relative_to(TEMPLATE)
+    except ValueError:
+        pass
+    else:
+        raise ParameterError(f"run directory {run_dir}: inside the template {TEMPLATE}")
+    if run_dir.exists():
+        if not (run_dir / "system" / "parameters").exists():
+            raise ParameterError(f"run directory {run_dir}: exists and is not a foam_cases run; not replacing it")
+        shutil.rmtree(run_dir)
+    run_dir.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copytree(TEMPLATE, run_dir)
+    shutil.copy2(GEOMETRY, run_dir / "constant" / "weir.geo")
+    (run_dir / "system" / "parameters").write_text(parameters_text(p))
+    (run_dir / "case.foam").touch()
+    return run_dir
+
+
+# ---------------------------------------------------------------------------------------------- results
+
+def _read_xy(path: Path) -> np.ndarray:
+    a = np.loadtxt(path, ndmin=2)
+    return a[np.argsort(a[:, 0])]
+
+
+def _head_of(sample_dir: Path) -> float | None:
+    """Free-surface elevation [m] from one sample of the gauge column: the bottom face plus the sum of
+    alpha times the cell height, cell by cell (the cells below the column are under water)."""
+    try:
+        faces = _read_xy(sample_dir / "faces_alpha.water.xy")[:, 0]
+        cells = _read_xy(sample_dir / "cells_alpha.water.xy")
+    except (OSError, ValueError, IndexError):
+        return None
+    if faces.size < 2 or cells.shape[0] != faces.size - 1:
+        return None
+    return float(faces[0] + np.sum(np.clip(cells[:, 1], 0.0, 1.0) * np.diff(faces)))
+
+
+class _HeadReader:
+    """Incremental reader of postProcessing/gauge/<time>/ (a sample is complete once a later one exists
+    or the run has ended)."""
+
+    def __init__(self, run_dir: Path):
+        self.root = Path(run_dir) / "postProcessing" / "gauge"
+        self.seen: dict[str, float] = {}
+        self.t: list[float] = []
+        self.h: list[float] = []
+
+    def update(self, final: bool = False) -> None:
+        if not self.root.is_dir():
+            return
+        names = []
+        for d in self.root.iterdir():
+            try:
+                names.append((float(d.name), d.name))
+            except ValueError:
+                continue
+        names.sort()
+        if not final:
+            names = names[:-1]
+        for tv, name in names:
+            if name in self.seen:
+                continue
+            h = _head_of(self.root / name)
+            if h is None:
+                continue
+            self.seen[name] = tv
+            self.t.append(tv)
+            self.h.append(h)
+        order = np.argsort(self.t)
+        self.t = [self.t[i] for i in order]
+        self.h = [self.h[i] for i in order]
+
+
+def read_head(run_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Head series (t [s], head above the crest [m]) at the gauge of a run."""
+    r = _HeadReader(run_dir)
+    r.update(final=True)
+    return np.asarray(r.t), np.asarray(r.h)
+
+
+def _read_dat(path: Path) -> np.ndarray:
+    rows = []
+    for line in path.read_text().splitlines():
+        if not line.strip() or line.startswith("#"):
+            continue
+        try:
+            rows.append([float(x) for x in line.split()])
+        except ValueError:
+            continue
+    return np.asarray(rows, dtype=float).reshape(-1, len(rows[0]) if rows else 1)
+
+
+def _series(run_dir: Path, name: str) -> np.ndarray:
+    """Concatenate postProcessing/<name>/<start>/*.dat over restarts, by time."""
+    root = Path(run_dir) / "postProcessing" / name
+    parts = [_read_dat(f) for f in sorted(root.glob("*/*.dat"))] if root.is_dir() else []
+    parts = [a for a in parts if a.size]
+    if not parts:
+        return np.zeros((0, 3))
+    a = np.concatenate(parts)
+    _, idx = np.unique(a[:, 0], return_index=True)
+    return a[idx]
+
+
+def read_fluxes(run_dir: Path) -> dict[str, np.ndarray]:
+    """Water fluxes [m^3/s] by time step: 't', 'inflow' (into the domain at the inlet), 'outflow' (out
+    through the outlet and the atmosphere), and 'volume' [m^3] of water in the domain."""
+    inl = _series(run_dir, "inletFlux")
+    out = _series(run_dir, "outletFlux")
+    atm = _series(run_dir, "atmosphereFlux")
+    vol = _series(run_dir, "waterVolume")
+    if min(len(inl), len(out), len(atm), len(vol)) == 0:
+        return {"t": np.zeros(0), "inflow": np.zeros(0), "outflow": np.zeros(0), "volume": np.zeros(0)}
+    t = inl[:, 0]
+    o = np.interp(t, out[:, 0], out[:, 2]) + np.interp(t, atm[:, 0], atm[:, 2])
+    return {"t": t, "inflow": -inl[:, 2], "outflow": o, "volume": np.interp(t, vol[:, 0], vol[:, 1])}
+
+
+def _time_mean(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> float | None:
+    sel = (t >= t0) & (t <= t1)
+    if sel.sum() < 2:
+        return None
+    ts, ys = t[sel], y[sel]
+    return float(np.trapezoid(ys, ts) / (ts[-1] - ts[0]))
+
+
+def _cells(run_dir: Path) -> int | None:
+    log = Path(run_dir) / "log.checkMesh"
+    if log.exists():
+        m = re.search(r"^\s*cells:\s+(\d+)", log.read_text(), re.M)
+        if m:
+            return int(m.group(1))
+    return None
+
+
+def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, status: str) -> dict:
+    """Write RUN/head.csv and RUN/summary.json (atomically) and return the summary."""
+    run_dir = Path(run_dir)
+    t, h = read_head(run_dir)
+    tmp = run_dir / "head.csv.tmp"
+    with tmp.open("w") as f:
+        f.write("t,head\n")
+        for a, b in zip(t, h):
+            f.write(f"{a:.6g},{b:.6f}\n")
+    os.replace(tmp, run_dir / "head.csv")
+    st = settle(t, h, **SETTLE)
+    fx = read_fluxes(run_dir)
+    mass = {"inflow": None, "outflow": None, "storage_rate": None, "error": None, "error_with_storage": None}
+    if st.settled and fx["t"].size:
+        t0, t1 = st.window
+        qi = _time_mean(fx["t"], fx["inflow"], t0, t1)
+        qo = _time_mean(fx["t"], fx["outflow"], t0, t1)
+        sel = (fx["t"] >= t0) & (fx["t"] <= t1)
+        if qi and qo is not None and sel.sum() >= 2:
+            tv, vv = fx["t"][sel], fx["volume"][sel]
+            dvdt = float((vv[-1] - vv[0]) / (tv[-1] - tv[0]))
+            mass = {"inflow": qi, "outflow": qo, "storage_rate": dvdt, "error": (qi - qo) / qi,
+                    "error_with_storage": (qi - qo - dvdt) / qi}
+    q_key = min(MEASURED_HEAD, key=lambda k: abs(k - p.Q))
+    summary = {
+        "solver": "openfoam",
+        "solver_version": "interFoam, OpenFOAM v1912",
+        "case": case,
+        "Q": p.Q,
+        "q": p.Q / p.width,
+        "z": p.z,
+        "cell": p.lc,
+        "cells": _cells(run_dir),
+        "np": p.nProcs,
+        "t_end": float(t[-1]) if t.size else None,
+        "t_end_requested": p.endTime,
+        "wall_time_s": wall_time_s,
+        "steady": st.as_dict(),
+        "settle_rule": dict(SETTLE),
+        "head": st.mean,
+        "head_measured": MEASURED_HEAD[q_key] if abs(q_key - p.Q) < 5e-4 else None,
+        "head_rehbock": rehbock_head(p.Q, p.P, p.width, p.g),
+        "mass_balance": mass,
+        "parameters": p.as_dict(),
+        "status": status,
+        "git_commit": _git_commit(),
+    }
+    tmp = run_dir / "summary.json.tmp"
+    tmp.write_text(json.dumps(summary, indent=2) + "\n")
+    os.replace(tmp, run_dir / "summary.json")
+    return summary
+
+
+def _git_commit() -> str | None:
+    try:
+        return subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], capture_output=True, text=True,
+                              timeout=10).stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+# -------------------------------------------------------------------------------------------------- run
+
+@dataclass
+class _Progress:
+    enabled: bool
+    t_end: float
+    start: float = field(default_factory=time.monotonic)
+
+    def show(self, t_sim: float | None, head: float | None, note: str = "") -> None:
+        if not self.enabled:
+            return
+        el = time.monotonic() - self.start
+        msg = f"  {note:<10}"
+        if t_sim:
+            eta = el / t_sim * max(self.t_end - t_sim, 0.0)
+            msg += f" t = {t_sim:6.2f} / {self.t_end:g} s  wall {el:6.0f} s  ETA {eta:6.0f} s"
+        else:
+            msg += f" wall {el:6.0f} s"
+        if head is not None:
+            msg += f"  head {head:.4f} m"
+        sys.stderr.write("\r" + msg + " " * 4)
+        sys.stderr.flush()
+
+    def done(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+
+
+def _stop_now(run_dir: Path) -> None:
+    """Ask the running solver to write and stop (controlDict is re-read: runTimeModifiable)."""
+    cd = run_dir / "system" / "controlDict"
+    text = re.sub(r"^stopAt\s+\w+;", "stopAt          writeNow;", cd.read_text(), count=1, flags=re.M)
+    tmp = cd.with_suffix(".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, cd)
+
+
+def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool = True,
+        progress: bool | None = None) -> dict:
+    """Prepare run_dir, mesh and run it (Allrun), stop once settled (if asked), summarize. Returns the
+    summary; status is 'ok', 'failed' or 'interrupted'."""
+    run_dir = prepare(run_dir, p)
+    if progress is None:
+        progress = sys.stderr.isatty()
+    prog = _Progress(progress, p.endTime)
+    heads = _HeadReader(run_dir)
+    t0 = time.monotonic()
+    status = "failed"
+    stop_requested = False
+    with (run_dir / "log.Allrun").open("w") as log:
+        proc = subprocess.Popen(["./Allrun"], cwd=run_dir, env=_env(run_dir), stdout=log, stderr=subprocess.STDOUT,
+                                start_new_session=True)  # its own process group: stopped as a whole
+        try:
+            while proc.poll() is None:
+                time.sleep(1.0)
+                heads.update()
+                if heads.t:
+                    prog.show(heads.t[-1], heads.h[-1], "interFoam")
+                else:
+                    prog.show(None, None, "meshing")
+                if stop_at_steady and not stop_requested and heads.t:
+                    st = settle(np.asarray(heads.t), np.asarray(heads.h), **SETTLE)
+                    # one more window after the rule holds, for the means of head and fluxes
+                    if st.settled and heads.t[-1] >= st.t_settled + SETTLE["window"]:
+                        _stop_now(run_dir)
+                        stop_requested = True
+            status = "ok" if proc.returncode == 0 else "failed"
+        except KeyboardInterrupt:
+            os.killpg(proc.pid, 15)
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, 9)
+            status = "interrupted"
+    prog.done()
+    return summarize(run_dir, p, case, time.monotonic() - t0, status)

@@ -1,0 +1,299 @@
+"""``python -m sph``: scenes -> resolved scene.json -> the C core (build/sph) -> the run directory.
+
+Commands: ``run``, ``resolve``, ``weir`` (what ``make run-sph`` calls), ``bench`` (``make bench``),
+``scene --help-keys`` (the schema). A bad scene prints one line ``FILE: KEY: what is wrong (got VALUE)`` and
+exits with status 2 before any directory is created.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from . import scene as _scene
+from .scene import REPO, SceneError
+
+CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))  # the C core (make build/sph); SPH_CORE overrides
+SCENES = Path(__file__).resolve().parent / "scenes"
+WEIR_SCENE = SCENES / "weir.toml"
+BENCH_SCENE = SCENES / "bench_dambreak.toml"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m sph", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog="python -m sph COMMAND --help for each command's options")
+    sub = ap.add_subparsers(dest="cmd", required=True, metavar="COMMAND")
+
+    r = sub.add_parser("run", help="validate, resolve and run a scene",
+                       description="Validate and resolve SCENE.toml, write RUN/scene.json, run build/sph.")
+    r.add_argument("scene", type=Path, metavar="SCENE.toml")
+    r.add_argument("-o", "--out", type=Path, metavar="RUN", help="run directory (default: runs/sph/<name>)")
+    _common(r)
+
+    s = sub.add_parser("resolve", help="write only the resolved scene.json",
+                       description="Validate and resolve SCENE.toml into scene.json; run nothing.")
+    s.add_argument("scene", type=Path, metavar="SCENE.toml")
+    s.add_argument("-o", "--out", type=Path, required=True, metavar="scene.json")
+    s.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scene key (dotted, e.g. numerics.dx=0.01); VALUE in TOML syntax")
+
+    w = sub.add_parser("weir", help="the sharp-crested weir (make run-sph)",
+                       description="Run the weir scene (sph/scenes/weir.toml) for a Table 1 case or any Q, z, dx; "
+                                   "print the settled head beside the measured one and the paper's SPH head.")
+    w.add_argument("--case", default=None, help="Table 1 case: A1 A2 A3 B1 B2 (default: the scene's, A2)")
+    w.add_argument("--Q", type=float, default=None, metavar="m3/s", help="discharge (overrides the case)")
+    w.add_argument("--z", type=float, default=None, metavar="m",
+                   help="initial depth above the paper's reservoir floor (overrides the case)")
+    w.add_argument("--dx", type=float, default=None, metavar="m", help="particle spacing (default 0.04)")
+    w.add_argument("--domain", choices=("full", "trim"), default=None, help="the paper's domain or the trimmed one")
+    w.add_argument("--t-end", type=float, default=None, metavar="s", help="simulated time (default 30 s)")
+    w.add_argument("--fixed", dest="steady", action="store_false", default=True,
+                   help="run the whole t_end instead of stopping when the head settles")
+    w.add_argument("--scene", type=Path, default=WEIR_SCENE, help="weir scene file (default: %(default)s)")
+    w.add_argument("-o", "--out", type=Path, metavar="RUN",
+                   help="run directory (default: runs/sph/<case>-dx<dx>-<domain>)")
+    _common(w, steady=False)
+
+    b = sub.add_parser("bench", help="SPH throughput (make bench)",
+                       description="Dam break (tank 4 m x 3 m, column 1 m x 2 m) at dx = 0.01 and 0.005 m for a fixed "
+                                   "number of steps on 1 and 2 threads: particle-steps/s and the speed-up.")
+    b.add_argument("--steps", type=int, default=200, help="time steps per run (default %(default)s)")
+    b.add_argument("--dx", type=float, nargs="+", default=[0.01, 0.005], metavar="m")
+    b.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    b.add_argument("--preset", default=None, help="numerics preset (default: the scene's)")
+
+    k = sub.add_parser("scene", help="the scene schema", description="Document the scene file keys.")
+    k.add_argument("--help-keys", action="store_true", help="print every key: type, unit, default, allowed, doc")
+
+    a = ap.parse_args(argv)
+    try:
+        if a.cmd == "run":
+            return _run(a.scene, a.out, a.set, a.until_steady, a.threads, a.quiet)
+        if a.cmd == "resolve":
+            res = _scene.resolve(_scene.load(a.scene, a.set), a.scene)
+            a.out.parent.mkdir(parents=True, exist_ok=True)
+            _scene.write_json(res, a.out)
+            return 0
+        if a.cmd == "weir":
+            return _weir(a)
+        if a.cmd == "bench":
+            return _bench(a)
+        if a.cmd == "scene":
+            print(_scene.help_keys())
+            return 0
+    except SceneError as e:
+        print(e, file=sys.stderr)
+        return 2
+    return 1  # pragma: no cover
+
+
+def _common(p: argparse.ArgumentParser, steady: bool = True) -> None:
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scene key (dotted, e.g. numerics.dx=0.01); VALUE in TOML syntax")
+    if steady:
+        p.add_argument("--until-steady", action="store_true", help="stop when the steady rule is met")
+    p.add_argument("--threads", type=int, default=2, help="OpenMP threads (default %(default)s)")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+
+
+def prepare(scene_path: Path, out: Path | None, overrides: list[str], until_steady: bool = False) -> tuple[dict, Path]:
+    """Validate and resolve; return (resolved scene, run directory). Creates nothing."""
+    sc = _scene.load(scene_path, overrides)
+    res = _scene.resolve(sc, scene_path)
+    if until_steady:
+        res["run"]["until_steady"] = True
+    run = out if out is not None else REPO / "runs" / "sph" / res["name"]
+    return res, run
+
+
+def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: list[str] | None = None,
+            scene_path: Path | str = "<scene>") -> int:
+    """Create RUN, write scene.json and run the core in it. Returns the core's exit status. A run directory
+    the core could not start in is removed again."""
+    if not CORE.is_file():
+        raise SceneError(scene_path, "-", "the SPH core is not built: run make build/sph", str(CORE))
+    if run.exists():
+        if not run.is_dir() or (any(run.iterdir()) and not ((run / "scene.json").exists()
+                                                             or (run / "summary.json").exists())):
+            raise SceneError(scene_path, "-o", "exists and is not a run directory; not overwriting", str(run))
+        shutil.rmtree(run)
+    run.mkdir(parents=True)
+    try:
+        _scene.write_json(res, run / "scene.json")
+        cmd = [str(CORE), str(run / "scene.json"), "--threads", str(threads)] + (["--quiet"] if quiet else [])
+        cmd += extra or []
+        rc = subprocess.run(cmd).returncode
+    except BaseException:
+        shutil.rmtree(run, ignore_errors=True)
+        raise
+    if rc != 0 and not (run / "summary.json").exists() and not (run / "probes.csv").exists():
+        shutil.rmtree(run, ignore_errors=True)  # the core did not start: leave nothing half-written
+    return rc
+
+
+def _run(scene_path: Path, out: Path | None, overrides: list[str], until_steady: bool, threads: int,
+         quiet: bool) -> int:
+    res, run = prepare(scene_path, out, overrides, until_steady)
+    return execute(res, run, threads, quiet, scene_path=scene_path)
+
+
+# ----------------------------------------------------------------------------------------------- weir
+def _fmt(v: float) -> str:
+    return f"{v:g}"
+
+
+def _weir(a: argparse.Namespace) -> int:
+    ov: list[str] = []
+    if a.case is not None:
+        ov.append(f'weir.case="{a.case}"')
+    if a.Q is not None:
+        ov.append(f"weir.Q={a.Q!r}")
+    if a.z is not None:
+        ov.append(f"weir.z={a.z!r}")
+    if a.dx is not None:
+        ov.append(f"numerics.dx={a.dx!r}")
+    if a.domain is not None:
+        ov.append(f'weir.domain="{a.domain}"')
+    if a.t_end is not None:
+        ov.append(f"run.t_end={a.t_end!r}")
+    ov.append(f"run.until_steady={'true' if a.steady else 'false'}")
+    ov += a.set
+    sc = _scene.load(a.scene, ov)
+    w = sc["weir"]
+    from .weir import resolve_case  # noqa: PLC0415
+
+    Q, z, case = resolve_case(w, a.scene)
+    c = w.get("cases", {}).get(case, {})
+    is_case = bool(case) and abs(c.get("Q", -1) - Q) < 1e-12 and abs(c.get("z", -1) - z) < 1e-12
+    tag = case if is_case else f"Q{_fmt(Q)}-z{_fmt(z)}"
+    name = f"{tag}-dx{_fmt(sc['numerics']['dx'])}-{w['domain']}"
+    sc["name"] = name
+    res = _scene.resolve(sc, a.scene)
+    run = a.out if a.out is not None else REPO / "runs" / "sph" / name
+    t0 = time.time()
+    rc = execute(res, run, a.threads, a.quiet, scene_path=a.scene)
+    wall = time.time() - t0
+    if not (run / "probes.csv").exists():
+        print(f"sph weir: the core failed (exit {rc}); see {run}/log.txt", file=sys.stderr)
+        return rc or 1
+    rep = weir_report(run, res, sc, Q, case if is_case else "")
+    rep["wall_s_cli"] = wall
+    print(format_report(rep))
+    return rc
+
+
+def read_probes(path: Path) -> dict[str, list[float]]:
+    """probes.csv as columns (NaN where dry)."""
+    with open(path, newline="") as f:
+        rd = csv.reader(f)
+        head = next(rd)
+        cols: dict[str, list[float]] = {h: [] for h in head}
+        for row in rd:
+            if len(row) != len(head):
+                continue  # a row being written
+            for h, v in zip(head, row):
+                try:
+                    cols[h].append(float(v))
+                except ValueError:
+                    cols[h].append(math.nan)
+    return cols
+
+
+def weir_report(run: Path, res: dict, sc: dict, Q: float, case: str) -> dict:
+    """Settled head (compare.settle on the head probe) beside the measured head and the paper's SPH."""
+    from compare.settle import settle  # noqa: PLC0415
+
+    from .weir import measured_head  # noqa: PLC0415
+
+    p = read_probes(run / "probes.csv")
+    st = res["run"]["steady"]
+    s = settle(p["t"], p[st["probe"]], st["window"], st["tol"], st["t_min"])
+    summ = {}
+    if (run / "summary.json").exists():
+        summ = json.loads((run / "summary.json").read_text())
+    t = p["t"]
+    y = p[st["probe"]]
+    tail = [v for tt, v in zip(t, y) if tt >= t[-1] - st["window"] and math.isfinite(v)]
+    w = sc["weir"]
+    return {
+        "run": str(run), "case": case, "Q": Q, "dx": res["numerics"]["dx"], "domain": w["domain"],
+        "settled": s.settled, "t_settled": s.t_settled, "head": s.mean if s.settled else None,
+        "head_std": s.std, "head_tail": sum(tail) / len(tail) if tail else None, "t_end": t[-1],
+        "measured": measured_head(w, Q),
+        "h_sph_paper": w.get("cases", {}).get(case, {}).get("h_sph_paper") if case else None,
+        "status": summ.get("status"), "wall_s": summ.get("wall_time_s", summ.get("wall_s")),
+        "particles": summ.get("particles", summ.get("n_particles")), "n_fluid_end": p["n_fluid"][-1],
+        "c0": summ.get("c0", res["physics"]["c0"]),
+    }
+
+
+def format_report(r: dict) -> str:
+    lines = [f"run {r['run']}: {r['case'] or 'Q = ' + _fmt(r['Q']) + ' m^3/s'}, dx = {_fmt(r['dx'])} m, "
+             f"domain {r['domain']}, status {r['status']}, t = {r['t_end']:.2f} s, "
+             f"{int(r['n_fluid_end'])} fluid particles, c0 = {r['c0']:.1f} m/s"]
+    if r["settled"]:
+        h = r["head"]
+        lines.append(f"head 1.5 m upstream: {h:.4f} m (settled at t = {r['t_settled']:.2f} s, std {r['head_std']:.4f} m)")
+    else:
+        h = r["head_tail"]
+        lines.append(f"head 1.5 m upstream: NOT SETTLED; mean of the last window {h:.4f} m" if h is not None
+                     else "head 1.5 m upstream: no value (dry probe)")
+    if h is not None and r["measured"] is not None:
+        lines.append(f"measured head for Q = {_fmt(r['Q'])} m^3/s: {r['measured']:.3f} m "
+                     f"({100 * (h - r['measured']) / r['measured']:+.1f} %)")
+    if h is not None and r["h_sph_paper"] is not None:
+        lines.append(f"the paper's SPH ({r['case']}, dx = 0.01 m): {r['h_sph_paper']:.3f} m "
+                     f"({100 * (h - r['h_sph_paper']) / r['h_sph_paper']:+.1f} %)")
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------------------------- bench
+def _bench(a: argparse.Namespace) -> int:
+    rows = []
+    physics = None
+    with tempfile.TemporaryDirectory(prefix="sph-bench-") as tmp:
+        for dx in a.dx:
+            for th in a.threads:
+                ov = [f"numerics.dx={dx!r}"] + ([f'numerics.preset="{a.preset}"'] if a.preset else [])
+                res, _ = prepare(BENCH_SCENE, None, ov)
+                run = Path(tmp) / f"dx{_fmt(dx)}-t{th}"
+                rc = execute(res, run, th, quiet=True, extra=["--max-steps", str(a.steps)], scene_path=BENCH_SCENE)
+                summ = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+                if rc != 0 and not summ:
+                    print(f"sph bench: the core failed at dx = {dx} on {th} threads (exit {rc})", file=sys.stderr)
+                    return rc or 1
+                pss = summ.get("particle_steps_per_s")
+                rows.append((dx, th, summ.get("n_fluid", summ.get("particles")), summ.get("steps"),
+                             summ.get("wall_time_s", summ.get("wall_s")), pss))
+                n = res["numerics"]
+                physics = (f"preset {n['preset']}: kernel {n['kernel']}, viscosity {n['viscosity']} "
+                           f"(alpha {n['alpha']}, beta {n['beta']}), boundary {n['boundary']}, density "
+                           f"{n['density']}, integrator {n['integrator']}, h/dx {n['h_over_dx']}, CFL {n['cfl']}")
+    print(f"SPH bench: dam break, tank 4 m x 3 m, column 1 m x 2 m, {a.steps} steps per run")
+    print(f"physics: {physics}")
+    print(f"{'dx [m]':>8} {'threads':>7} {'particles':>9} {'steps':>6} {'wall [s]':>9} {'particle-steps/s':>17}")
+    for dx, th, n, st, wall, pss in rows:
+        print(f"{dx:>8g} {th:>7d} {n!s:>9} {st!s:>6} {wall if wall is None else f'{wall:.2f}':>9} "
+              f"{pss if pss is None else f'{pss:.3e}':>17}")
+    for dx in a.dx:
+        base = [r[5] for r in rows if r[0] == dx and r[1] == min(a.threads)]
+        for th in a.threads:
+            if th == min(a.threads):
+                continue
+            cur = [r[5] for r in rows if r[0] == dx and r[1] == th]
+            if base and cur and base[0] and cur[0]:
+                print(f"speed-up at dx = {dx:g} m, {th} threads vs {min(a.threads)}: {cur[0] / base[0]:.2f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,80 @@
+/* cells.c: cell list with cells of side >= 2h (the kernel support); particles are physically reordered by
+ * cell at every rebuild (counting sort, O(N)), so each row of 3 neighbour cells is one contiguous range. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sph.h"
+
+void cells_init(CellList *cl, double x0, double y0, double x1, double y1, double size)
+{
+    cl->x0 = x0, cl->y0 = y0, cl->size = size;
+    cl->nx = (int)ceil((x1 - x0) / size) + 1;
+    cl->ny = (int)ceil((y1 - y0) / size) + 1;
+    size_t nc = (size_t)cl->nx * (size_t)cl->ny;
+    cl->start = calloc(nc + 1, sizeof(int));
+    cl->count = calloc(nc + 1, sizeof(int));
+}
+
+void cells_free(CellList *cl)
+{
+    free(cl->start);
+    free(cl->count);
+    memset(cl, 0, sizeof *cl);
+}
+
+/* cell of a point, -1 outside the box (never for the rows/cols 0 and n-1: they stay empty margins) */
+int cells_index(const CellList *cl, double x, double y)
+{
+    double fx = (x - cl->x0) / cl->size, fy = (y - cl->y0) / cl->size;
+    if (!(fx >= 1.0 && fy >= 1.0 && fx < cl->nx - 1 && fy < cl->ny - 1)) return -1;
+    return (int)fy * cl->nx + (int)fx;
+}
+
+#define PERMUTE(field)                                                                                            \
+    do {                                                                                                          \
+        _Pragma("omp parallel for schedule(static)") for (int k = 0; k < n; k++) S->field[perm[k]] = P->field[k]; \
+    } while (0)
+
+int cells_rebuild(Sim *s)
+{
+    Particles *P = &s->P, *S = &s->S;
+    CellList *cl = &s->cl;
+    const int nc = cl->nx * cl->ny;
+    const int n = P->n;
+    int dropped = 0;
+    memset(cl->count, 0, sizeof(int) * (size_t)(nc + 1));
+    for (int i = 0; i < n; i++) {
+        int c = P->kind[i] == KIND_REMOVED ? -1 : cells_index(cl, P->x[i], P->y[i]);
+        if (c < 0 && P->kind[i] != KIND_REMOVED) dropped++;
+        P->cell[i] = c;
+        if (c >= 0) cl->count[c]++;
+    }
+    int acc = 0;
+    for (int c = 0; c < nc; c++) {
+        cl->start[c] = acc;
+        acc += cl->count[c];
+        cl->count[c] = cl->start[c];
+    }
+    cl->start[nc] = acc;
+    /* destination of each particle (stable); removed ones go past the end and are dropped */
+    int *perm = S->cell; /* scratch */
+    int tail = acc;
+    for (int i = 0; i < n; i++) perm[i] = P->cell[i] >= 0 ? cl->count[P->cell[i]]++ : tail++;
+    PERMUTE(x); PERMUTE(y); PERMUTE(vx); PERMUTE(vy); PERMUTE(rho);
+    PERMUTE(msph); PERMUTE(rep); PERMUTE(kind); PERMUTE(inlet); PERMUTE(id);
+    /* the derivative arrays are recomputed after every rebuild; the symplectic scheme keeps its
+     * accelerations from the previous step, so they travel too */
+    PERMUTE(ax); PERMUTE(ay); PERMUTE(drho);
+    /* swap every array except the scratch cell index */
+    int *keep = P->cell;
+    Particles tmp = *P;
+    *P = *S;
+    *S = tmp;
+    S->cell = P->cell;
+    P->cell = keep;
+    P->n = acc;
+    S->n = 0;
+    P->cap = S->cap = tmp.cap;
+    return dropped;
+}

@@ -1,0 +1,96 @@
+/* forces_loop.h: the gather pair loop, instantiated once per (kernel, laminar, delta) by forces.c with
+ *   FL_NAME     function name
+ *   FL_F(q, h)  the kernel's F = (dW/dr)/r (kernel_*.h)
+ *   FL_LAMINAR  1: add the laminar viscous term (visc_laminar.h)
+ *   FL_DELTA    1: add the delta-SPH diffusion term (density_delta.h)
+ * For each particle i (fluid; and dynamic walls, which only need d rho/dt) it visits the 3 rows of 3
+ * neighbour cells, each one contiguous range of the cell-sorted arrays, with a branch-free body
+ * (F = 0 beyond the support) that the compiler vectorises (omp simd). No writes to j: no races, and the
+ * pair terms are exactly antisymmetric, so momentum is conserved to round-off. */
+/* the sums for one particle i; a plain function (not inside the OpenMP region) so that the file's
+ * `#pragma GCC optimize` applies to it and the inner loop vectorises */
+static void FL_NAME_I(const PairCtx *restrict k, int i, double out[4])
+{
+    const double h = k->h, h2x4 = k->h2x4, eta2 = k->eta2, alpha = k->alpha, beta = k->beta;
+    const double nu4 = k->nu4, dcoef = k->dcoef, gc2 = k->gc2, D = k->D, r02 = k->r02, invh = k->invh;
+    const double *restrict X = k->X, *restrict Y = k->Y, *restrict VX = k->VX, *restrict VY = k->VY;
+    const double *restrict RHO = k->RHO, *restrict PR2 = k->PR2, *restrict C = k->C;
+    const double *restrict MS = k->MS, *restrict REP = k->REP, *restrict IRHO = k->IRHO;
+    const CellList *cl = k->cl;
+    const int nx = cl->nx;
+    (void)nu4, (void)dcoef, (void)gc2, (void)IRHO;
+    const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], pr2i = PR2[i], ci = C[i];
+    const int gx = (int)((xi - cl->x0) * k->inv), gy = (int)((yi - cl->y0) * k->inv);
+    double axi = 0.0, ayi = 0.0, dri = 0.0, mui = 0.0;
+    for (int row = gy - 1; row <= gy + 1; row++) {
+        const int jb = cl->start[row * nx + gx - 1], je = cl->start[row * nx + gx + 2];
+#pragma omp simd simdlen(8) reduction(+ : axi, ayi, dri) reduction(max : mui)
+        for (int j = jb; j < je; j++) {
+            const double dx = xi - X[j], dy = yi - Y[j];
+            const double r2 = dx * dx + dy * dy;
+            const double r2s = r2 > 0.0 ? r2 : r02;          /* guard the self pair (its terms are 0) */
+            const double rinv = inv_sqrt(r2s);               /* 1/r; gives 1/q and 1/r^2 too */
+            const double q = r2 * rinv * invh;
+            const double F = FL_F(q, h, h * rinv);           /* grad_i W_ij = F r_ij; 0 for q >= 2 */
+            const double dvx = vxi - VX[j], dvy = vyi - VY[j];
+            const double vr = dvx * dx + dvy * dy;           /* v_ij . r_ij */
+            const double ieta = 1.0 / (r2 + eta2);
+            const double mur = h * vr * ieta;
+            const double mu = (r2 < h2x4) & (vr < 0.0) ? mur : 0.0;                  /* Eq. 14 */
+            const double irs = 1.0 / (rhoi + RHO[j]);        /* 1 / (2 rho_ij) */
+            const double Pi = (-alpha * 0.5 * (ci + C[j]) * mu + beta * mu * mu) * 2.0 * irs; /* Eq. 13 */
+            const double mj = MS[j];
+            double fp = -mj * (pr2i + PR2[j] + Pi) * F;      /* Eq. 10 */
+            double fv = 0.0;
+#if FL_LAMINAR
+            fv = mj * visc_laminar_coef_inv(nu4, F, r2, ieta, irs); /* Lo & Shao (2002) */
+#endif
+            fp += REP[j] * repulsive_factor_inv(D, rinv * rinv, r2, r02); /* Monaghan (1994) */
+            axi += fp * dx + fv * dvx;
+            ayi += fp * dy + fv * dvy;
+            double d = continuity_term(mj, F, vr);           /* Eq. 9 */
+#if FL_DELTA
+            d += delta_term_v(dcoef, rhoi, RHO[j], gc2, dy, F, r2, ieta, mj * IRHO[j]); /* Molteni & Colagrossi (2009) */
+#endif
+            dri += d;
+            const double am = mu < 0.0 ? -mu : mu;
+            mui = am > mui ? am : mui;
+        }
+    }
+    out[0] = axi, out[1] = ayi, out[2] = dri, out[3] = mui;
+}
+
+static void FL_NAME(Sim *s)
+{
+    Particles *P = &s->P;
+    const int n = P->n;
+    const double h = s->h;
+    PairCtx k;
+    k.h = h;
+    k.invh = 1.0 / h;
+    k.h2x4 = 4.0 * h * h;                       /* support radius^2 [m^2] */
+    k.eta2 = 0.01 * h * h;                      /* Eq. 14 [m^2] */
+    k.alpha = s->sc.alpha, k.beta = s->sc.beta;
+    k.nu4 = 4.0 * s->sc.nu;                     /* Lo & Shao (2002) [m^2/s] */
+    k.dcoef = 2.0 * s->sc.delta * h * s->c0;    /* delta-SPH [m^2/s] */
+    k.gc2 = s->sc.rho0 * s->gnorm / (s->c0 * s->c0); /* hydrostatic correction [kg/m^4] */
+    k.D = s->D, k.r02 = s->r0 * s->r0;          /* Monaghan (1994) */
+    k.X = P->x, k.Y = P->y, k.VX = P->vx, k.VY = P->vy, k.RHO = P->rho, k.PR2 = P->pr2, k.C = P->c;
+    k.MS = P->msph, k.REP = P->rep, k.IRHO = P->irho;
+    k.cl = &s->cl;
+    k.inv = 1.0 / s->cl.size;
+    const int dyn = s->sc.boundary == BOUNDARY_DYNAMIC;
+    const int8_t *restrict K = P->kind;
+    double *restrict AX = P->ax, *restrict AY = P->ay, *restrict DR = P->drho, *restrict MU = P->mumax;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        const int ki = K[i];
+        if (!(ki == KIND_FLUID || (dyn && ki == KIND_BOUNDARY))) {
+            AX[i] = AY[i] = DR[i] = MU[i] = 0.0;
+            continue;
+        }
+        double o[4];
+        FL_NAME_I(&k, i, o);
+        AX[i] = o[0], AY[i] = o[1], DR[i] = o[2], MU[i] = o[3];
+    }
+}

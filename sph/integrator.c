@@ -1,0 +1,166 @@
+/* integrator.c: time stepping.
+ * rk2        explicit midpoint Runge-Kutta (2nd order): derivatives at n, a half step, derivatives at
+ *            n + 1/2, the full step from n with them. One cell-list build per step, both stages use it.
+ * symplectic kick-drift-kick leapfrog (velocity Verlet) with a predicted velocity and density for the
+ *            velocity-dependent terms: one force evaluation per step, time-reversible.
+ * Time step (Monaghan 1992): dt = cfl min( h / (c_max + max_ij |mu_ij|), sqrt(h / |a|_max) ),
+ * and 0.125 h^2 / nu for laminar viscosity (Morris et al. 1997); also dt <= 0.4 (cell margin) / |v|_max so no
+ * neighbour leaves the 3x3 cells between two builds. */
+#include <math.h>
+
+#include "sph.h"
+#include "boundary_dynamic.h"
+
+double sim_timestep(Sim *s)
+{
+    const Particles *P = &s->P;
+    const int n = P->n;
+    double cmax = 0.0, mumax = 0.0, a2max = 0.0, v2max = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : cmax, mumax, a2max, v2max)
+    for (int i = 0; i < n; i++) {
+        if (P->kind[i] != KIND_FLUID) continue;
+        cmax = fmax(cmax, P->c[i]);
+        mumax = fmax(mumax, P->mumax[i]);
+        a2max = fmax(a2max, P->ax[i] * P->ax[i] + P->ay[i] * P->ay[i]);
+        v2max = fmax(v2max, P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i]);
+    }
+    const double h = s->h;
+    double dt = h / (fmax(cmax, s->c0) + mumax);                /* Courant + viscous, Monaghan (1992) */
+    if (a2max > 0) dt = fmin(dt, sqrt(h / sqrt(a2max)));        /* body force */
+    dt *= s->sc.cfl;
+    if (s->sc.visc == VISC_LAMINAR && s->sc.nu > 0) dt = fmin(dt, 0.125 * h * h / s->sc.nu);
+    const double margin = s->cl.size - 2.0 * h;                 /* [m] */
+    if (v2max > 0) dt = fmin(dt, 0.4 * margin / sqrt(v2max));
+    return dt;
+}
+
+static void save_state(Particles *P)
+{
+    const int n = P->n;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        P->x0[i] = P->x[i], P->y0[i] = P->y[i];
+        P->vx0[i] = P->vx[i], P->vy0[i] = P->vy[i];
+        P->rho0s[i] = P->rho[i];
+    }
+}
+
+/* state = saved + f * derivative (velocity from vel_of: the current velocity); returns 1 if non-finite */
+static int advance(Sim *s, double f)
+{
+    Particles *P = &s->P;
+    const int n = P->n;
+    const double rho0 = s->sc.rho0;
+    int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad)
+    for (int i = 0; i < n; i++) {
+        const int k = P->kind[i];
+        if (k == KIND_FLUID) {
+            const double vx = P->vx[i], vy = P->vy[i];
+            P->x[i] = P->x0[i] + f * vx;         /* Eq. 11 */
+            P->y[i] = P->y0[i] + f * vy;
+            P->vx[i] = P->vx0[i] + f * P->ax[i]; /* Eq. 10 */
+            P->vy[i] = P->vy0[i] + f * P->ay[i];
+            P->rho[i] = P->rho0s[i] + f * P->drho[i]; /* Eq. 9 */
+            bad |= !(isfinite(P->x[i]) && isfinite(P->y[i]) && isfinite(P->vx[i]) && isfinite(P->vy[i]) &&
+                     isfinite(P->rho[i]));
+        } else if (k == KIND_BUFFER) {
+            P->x[i] = P->x0[i] + f * P->vx[i];
+            P->y[i] = P->y0[i] + f * P->vy[i];
+        } else if (k == KIND_BOUNDARY && s->sc.boundary == BOUNDARY_DYNAMIC) {
+            P->rho[i] = dynamic_boundary_clamp(P->rho0s[i] + f * P->drho[i], rho0);
+            bad |= !isfinite(P->rho[i]);
+        }
+    }
+    return bad;
+}
+
+static int first_bad(const Particles *P)
+{
+    for (int i = 0; i < P->n; i++)
+        if (!(isfinite(P->x[i]) && isfinite(P->y[i]) && isfinite(P->vx[i]) && isfinite(P->vy[i]) &&
+              isfinite(P->rho[i])))
+            return i;
+    return 0;
+}
+
+static int step_rk2(Sim *s)
+{
+    Particles *P = &s->P;
+    forces_compute(s);             /* derivatives at t_n */
+    const double dt = sim_timestep(s);
+    save_state(P);
+    /* half step: x = x_n + dt/2 v_n, v = v_n + dt/2 a_n, rho = rho_n + dt/2 D_n. advance() reads the current
+     * velocity for x, which is still v_n here: update x from x0 with v_n first (advance does x then v). */
+    int bad = advance(s, 0.5 * dt);
+    if (bad) return first_bad(P) + 1;
+    forces_compute(s);             /* derivatives at t_n + dt/2 */
+    /* full step from t_n with the midpoint derivatives; x uses the midpoint velocity (current vx, vy) */
+    bad = advance(s, dt);
+    if (bad) return first_bad(P) + 1;
+    s->dt = dt;
+    return 0;
+}
+
+static int step_symplectic(Sim *s)
+{
+    Particles *P = &s->P;
+    const int n = P->n;
+    const double rho0 = s->sc.rho0;
+    const double dtp = s->dt;      /* previous step (0 at the start) */
+    const int dyn = s->sc.boundary == BOUNDARY_DYNAMIC;
+    /* stored: x^n, v^{n-1/2}, rho^{n-1/2}, a^{n-1}: predict v^n, rho^n for the velocity-dependent terms */
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        P->vx0[i] = P->vx[i], P->vy0[i] = P->vy[i], P->rho0s[i] = P->rho[i];
+        if (P->kind[i] == KIND_FLUID) {
+            P->vx[i] += 0.5 * dtp * P->ax[i];
+            P->vy[i] += 0.5 * dtp * P->ay[i];
+            P->rho[i] += 0.5 * dtp * P->drho[i];
+        } else if (dyn && P->kind[i] == KIND_BOUNDARY) {
+            P->rho[i] = dynamic_boundary_clamp(P->rho[i] + 0.5 * dtp * P->drho[i], rho0);
+        }
+    }
+    forces_compute(s);             /* a^n, D^n */
+    const double dt = sim_timestep(s);
+    const double f = 0.5 * (dtp + dt);
+    int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad)
+    for (int i = 0; i < n; i++) {
+        const int k = P->kind[i];
+        if (k == KIND_FLUID) {
+            P->vx[i] = P->vx0[i] + f * P->ax[i]; /* kick: v^{n+1/2} = v^{n-1/2} + (dt_prev + dt)/2 a^n */
+            P->vy[i] = P->vy0[i] + f * P->ay[i];
+            P->rho[i] = P->rho0s[i] + f * P->drho[i];
+            P->x[i] += dt * P->vx[i];            /* drift, Eq. 11 */
+            P->y[i] += dt * P->vy[i];
+            bad |= !(isfinite(P->x[i]) && isfinite(P->y[i]) && isfinite(P->vx[i]) && isfinite(P->vy[i]) &&
+                     isfinite(P->rho[i]));
+        } else if (k == KIND_BUFFER) {
+            P->x[i] += dt * P->vx[i];
+            P->y[i] += dt * P->vy[i];
+        } else if (dyn && k == KIND_BOUNDARY) {
+            P->rho[i] = dynamic_boundary_clamp(P->rho0s[i] + f * P->drho[i], rho0);
+        }
+    }
+    if (bad) return first_bad(P) + 1;
+    s->dt = dt;
+    return 0;
+}
+
+int sim_step(Sim *s)
+{
+    cells_rebuild(s);
+    int nf = 0;
+    const Particles *P = &s->P;
+    for (int i = 0; i < P->n; i++) nf += P->kind[i] == KIND_FLUID;
+    int r = s->sc.integrator == INTEGRATOR_SYMPLECTIC ? step_symplectic(s) : step_rk2(s);
+    if (r) return r;
+    s->t += s->dt;
+    s->step++;
+    s->particle_steps += nf;
+    if (s->step == 1 || s->dt < s->dt_min) s->dt_min = s->dt;
+    if (s->dt > s->dt_max) s->dt_max = s->dt;
+    openbc_apply(s);
+    return 0;
+}

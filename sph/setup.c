@@ -1,0 +1,194 @@
+/* setup.c: initial particles from the resolved scene: fluid lattices, wall particles, inlet buffers,
+ * hydrostatic density, the automatic speed of sound and the Tait coefficient. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "sph.h"
+
+/* Tait (Eq. 7) inverted for p = rho0 g depth: rho = rho0 (1 + p / B)^(1/gamma); depth <= 0 gives rho0 */
+double hydrostatic_density(const Sim *s, double depth)
+{
+    const double p = depth > 0.0 ? s->sc.rho0 * s->gnorm * depth : 0.0; /* [Pa] */
+    return s->sc.rho0 * pow(1.0 + p / s->B, 1.0 / s->sc.gamma);
+}
+
+static int inside_polygon(const double *v, int n, double x, double y)
+{
+    int in = 0;
+    for (int i = 0, j = n - 1; i < n; j = i++) {
+        double xi = v[2 * i], yi = v[2 * i + 1], xj = v[2 * j], yj = v[2 * j + 1];
+        if (((yi > y) != (yj > y)) && (x < (xj - xi) * (y - yi) / (yj - yi) + xi)) in = !in;
+    }
+    return in;
+}
+
+/* distance from (x, y) to the polygon's edges */
+static double edge_distance(const double *v, int n, double x, double y)
+{
+    double d = INFINITY;
+    for (int i = 0, j = n - 1; i < n; j = i++) {
+        double ax = v[2 * j], ay = v[2 * j + 1], bx = v[2 * i], by = v[2 * i + 1];
+        double ex = bx - ax, ey = by - ay, l2 = ex * ex + ey * ey;
+        double t = l2 > 0 ? ((x - ax) * ex + (y - ay) * ey) / l2 : 0.0;
+        t = t < 0 ? 0 : (t > 1 ? 1 : t);
+        double dd = hypot(x - ax - t * ex, y - ay - t * ey);
+        if (dd < d) d = dd;
+    }
+    return d;
+}
+
+/* sample a polyline (and its offsets to the right, dynamic walls) at spacing ds; layer k lies at
+ * off0 + k ldx to the right of the polyline */
+static void sample_wall(Sim *s, const Wall *w, double ds, int layers, double ldx, double off0)
+{
+    const int nv = w->nv;
+    const double *v = w->pts;
+    int closed = nv > 2 && hypot(v[0] - v[2 * nv - 2], v[1] - v[2 * nv - 1]) < 1e-9;
+    for (int k = 0; k < layers; k++) {
+        double off = off0 + k * ldx;
+        /* offset vertices along the mitre of the right normals (clamped for sharp turns) */
+        double ox[4096], oy[4096];
+        int m = nv < 4096 ? nv : 4096;
+        for (int i = 0; i < m; i++) {
+            double n1x = 0, n1y = 0, n2x = 0, n2y = 0;
+            int has1 = i > 0 || closed, has2 = i < m - 1 || closed;
+            if (has1) {
+                int a = i > 0 ? i - 1 : m - 2;
+                double ex = v[2 * i] - v[2 * a], ey = v[2 * i + 1] - v[2 * a + 1], l = hypot(ex, ey);
+                if (l > 0) n1x = ey / l, n1y = -ex / l;
+            }
+            if (has2) {
+                int b = i < m - 1 ? i + 1 : 1;
+                double ex = v[2 * b] - v[2 * i], ey = v[2 * b + 1] - v[2 * i + 1], l = hypot(ex, ey);
+                if (l > 0) n2x = ey / l, n2y = -ex / l;
+            }
+            if (!has1) n1x = n2x, n1y = n2y;
+            if (!has2) n2x = n1x, n2y = n1y;
+            double mx = n1x + n2x, my = n1y + n2y, dot = 1.0 + n1x * n2x + n1y * n2y;
+            double fac = dot > 0.25 ? 1.0 / dot : 4.0; /* mitre length <= 2 off */
+            ox[i] = v[2 * i] + off * mx * fac;
+            oy[i] = v[2 * i + 1] + off * my * fac;
+        }
+        for (int i = 0; i + 1 < m; i++) {
+            double ex = ox[i + 1] - ox[i], ey = oy[i + 1] - oy[i], L = hypot(ex, ey);
+            int ns = (int)floor(L / ds + 0.5);
+            if (ns < 1) ns = 1;
+            int last = (i + 2 == m) && !closed; /* include the end point of an open polyline */
+            for (int q = 0; q < ns + last; q++) {
+                double t = (double)q / ns;
+                double px = ox[i] + t * ex, py = oy[i] + t * ey;
+                /* hydrostatic density for dynamic walls: the deepest free surface above */
+                double fs = -INFINITY;
+                for (int f = 0; f < s->sc.nfluids; f++)
+                    if (s->sc.fluids[f].free_surface > fs) fs = s->sc.fluids[f].free_surface;
+                double rho = s->sc.boundary == BOUNDARY_DYNAMIC ? hydrostatic_density(s, fs - py) : s->sc.rho0;
+                particles_add(s, px, py, 0.0, 0.0, rho, KIND_BOUNDARY, -1);
+            }
+        }
+    }
+}
+
+int sim_setup(Sim *s, char *err, int errlen)
+{
+    Scene *sc = &s->sc;
+    const double dx = sc->dx;
+    s->h = sc->h_over_dx * dx;
+    s->mass = sc->rho0 * dx * dx;
+    s->gnorm = hypot(sc->g[0], sc->g[1]);
+    /* deepest fluid column: free_surface minus the lowest fluid point */
+    s->Hmax = 0.0;
+    for (int f = 0; f < sc->nfluids; f++) {
+        const FluidRegion *r = &sc->fluids[f];
+        double ymin = INFINITY;
+        for (int i = 0; i < r->nv; i++) ymin = fmin(ymin, r->poly[2 * i + 1]);
+        s->Hmax = fmax(s->Hmax, r->free_surface - ymin);
+    }
+    for (int i = 0; i < sc->ninlets; i++) {
+        const Inlet *in = &sc->inlets[i];
+        s->Hmax = fmax(s->Hmax, in->free_surface - fmin(in->p0[1], in->p1[1]));
+    }
+    /* automatic speed of sound (SCENE.md): c0 = 10 max(c0_vmax, sqrt(2 g H)) */
+    if (sc->c0_in > 0) {
+        s->c0 = sc->c0_in;
+        snprintf(s->c0_rule, sizeof s->c0_rule, "given in scene.json (physics.c0)");
+    } else {
+        double vref = sqrt(2.0 * s->gnorm * s->Hmax);
+        double v = fmax(sc->c0_vmax, vref);
+        s->c0 = 10.0 * v;
+        snprintf(s->c0_rule, sizeof s->c0_rule, "c0 = 10 max(c0_vmax = %g, sqrt(2 g H) = %g) with H = %g m",
+                 sc->c0_vmax, vref, s->Hmax);
+        if (!(s->c0 > 0)) {
+            snprintf(err, (size_t)errlen,
+                     "scene.json: physics.c0: automatic c0 is zero (no gravity, no depth and c0_vmax = 0); "
+                     "give physics.c0 (got 0)");
+            return 2;
+        }
+    }
+    s->B = s->c0 * s->c0 * sc->rho0 / sc->gamma; /* Eq. 8 */
+    s->D = s->gnorm * s->Hmax;                   /* Monaghan (1994): D ~ g H_max [m^2/s^2] */
+    if (s->D <= 0) s->D = 0.01 * s->c0 * s->c0;  /* no gravity: scale with c0^2 */
+    s->r0 = 0.5 * dx;                            /* repulsive walls: spacing and cut-off dx/2 */
+
+    /* fluid lattice, spacing dx, offset dx/2 from the polygon edges */
+    for (int f = 0; f < sc->nfluids; f++) {
+        const FluidRegion *r = &sc->fluids[f];
+        double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+        for (int i = 0; i < r->nv; i++) {
+            x0 = fmin(x0, r->poly[2 * i]), x1 = fmax(x1, r->poly[2 * i]);
+            y0 = fmin(y0, r->poly[2 * i + 1]), y1 = fmax(y1, r->poly[2 * i + 1]);
+        }
+        int nx = (int)floor((x1 - x0) / dx + 1e-9), ny = (int)floor((y1 - y0) / dx + 1e-9);
+        int added = 0;
+        for (int j = 0; j < ny; j++)
+            for (int i = 0; i < nx; i++) {
+                double x = x0 + (i + 0.5) * dx, y = y0 + (j + 0.5) * dx;
+                if (!inside_polygon(r->poly, r->nv, x, y)) continue;
+                if (edge_distance(r->poly, r->nv, x, y) < 0.5 * dx - 1e-9) continue;
+                particles_add(s, x, y, r->vel[0], r->vel[1], hydrostatic_density(s, r->free_surface - y),
+                              KIND_FLUID, -1);
+                added++;
+            }
+        if (!added) {
+            snprintf(err, (size_t)errlen, "scene.json: fluid[%d].polygon: holds no particle at dx = %g (got %s)",
+                     f, dx, r->name);
+            return 2;
+        }
+    }
+    /* walls */
+    for (int w = 0; w < sc->nwalls; w++) {
+        if (sc->boundary == BOUNDARY_REPULSIVE) sample_wall(s, &sc->walls[w], s->r0, 1, 0.0, 0.0);
+        else {
+            /* layers at dx/2, 3dx/2, ... to the right: the fluid lattice (dx/2 to the left) and the wall
+             * particles then form one uniform lattice of spacing dx across the wall, which lies half-way */
+            int layers = (int)ceil(2.0 * s->h / dx); /* cover the kernel support 2h */
+            sample_wall(s, &sc->walls[w], dx, layers, dx, 0.5 * dx);
+        }
+    }
+    /* inlet buffers: nlayers behind the segment at spacing dx, moving at q/|p1-p0| along the normal */
+    for (int k = 0; k < sc->ninlets; k++) {
+        Inlet *in = &sc->inlets[k];
+        double ex = in->p1[0] - in->p0[0], ey = in->p1[1] - in->p0[1], L = hypot(ex, ey);
+        int ns = (int)floor(L / dx + 0.5);
+        if (ns < 1) ns = 1;
+        in->nlayers = (int)ceil(2.0 * s->h / dx) + 1;
+        for (int l = 0; l < in->nlayers; l++)
+            for (int q = 0; q < ns; q++) {
+                double t = (q + 0.5) / ns;
+                double x = in->p0[0] + t * ex - (l + 0.5) * dx * in->normal[0];
+                double y = in->p0[1] + t * ey - (l + 0.5) * dx * in->normal[1];
+                particles_add(s, x, y, in->speed * in->normal[0], in->speed * in->normal[1],
+                              hydrostatic_density(s, in->free_surface - y), KIND_BUFFER, k);
+            }
+    }
+    /* cell list over the domain and every particle, cells of side 2h plus a margin for the motion within
+     * a step (checked every step, see integrator.c) */
+    double bx0 = sc->domain[0], by0 = sc->domain[1], bx1 = sc->domain[2], by1 = sc->domain[3];
+    for (int i = 0; i < s->P.n; i++) {
+        bx0 = fmin(bx0, s->P.x[i]), bx1 = fmax(bx1, s->P.x[i]);
+        by0 = fmin(by0, s->P.y[i]), by1 = fmax(by1, s->P.y[i]);
+    }
+    double size = 2.0 * s->h * 1.05;
+    cells_init(&s->cl, bx0 - size, by0 - size, bx1 + size, by1 + size, size);
+    return 0;
+}

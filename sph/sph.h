@@ -1,0 +1,193 @@
+/* sph.h: core types of the weakly-compressible SPH solver (2D), structure of arrays, double precision.
+ * Units SI: m, s, kg (per metre of span in 2D). */
+#ifndef SPH_SPH_H
+#define SPH_SPH_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "schemes.h"
+
+enum { KIND_FLUID = 0, KIND_BOUNDARY = 1, KIND_BUFFER = 2, KIND_REMOVED = 3 };
+
+#define SPH_MAX_NAME 64
+#define SPH_MAX_PROBES 16
+
+typedef struct {
+    char name[SPH_MAX_NAME];
+    double *poly;   /* vertices x0,y0,x1,y1,... [m] */
+    int nv;
+    double vel[2];  /* initial velocity [m/s] */
+    double free_surface; /* level for the hydrostatic initial density [m] */
+} FluidRegion;
+
+typedef struct {
+    char name[SPH_MAX_NAME];
+    double *pts;    /* polyline vertices [m] */
+    int nv;
+} Wall;
+
+typedef struct {
+    char name[SPH_MAX_NAME];
+    double p0[2], p1[2]; /* segment ends [m] */
+    double normal[2];    /* unit normal into the domain [-] */
+    double q;            /* flux per unit width [m^2/s] */
+    double free_surface; /* [m] for the hydrostatic density of the buffer */
+    double speed;        /* q / |p1 - p0| [m/s] */
+    int nlayers;         /* buffer layers behind the segment */
+} Inlet;
+
+typedef struct {
+    char name[SPH_MAX_NAME];
+    double box[4]; /* xmin, ymin, xmax, ymax [m] */
+} Outlet;
+
+typedef struct {
+    char name[SPH_MAX_NAME];
+    double x; /* station [m] */
+} Probe;
+
+typedef struct {
+    /* physics */
+    double rho0;       /* reference density [kg/m^3] */
+    double g[2];       /* body force per unit mass [m/s^2] */
+    double gamma;      /* Tait exponent [-] (Eq. 7) */
+    double c0_in;      /* speed of sound from scene.json [m/s]; 0 = automatic */
+    double c0_vmax;    /* expected max |v| for the automatic c0 [m/s]; 0 = sqrt(2 g H) */
+    double nu;         /* kinematic viscosity [m^2/s] (laminar only) */
+    /* numerics */
+    char preset[SPH_MAX_NAME];
+    double dx;         /* initial particle spacing [m] */
+    double h_over_dx;  /* smoothing length / dx [-] */
+    double cfl;        /* Courant number [-] */
+    KernelKind kernel;
+    ViscKind visc;
+    double alpha, beta; /* artificial viscosity coefficients [-] (Eq. 13) */
+    BoundaryKind boundary;
+    DensityKind density;
+    double delta;      /* delta-SPH coefficient [-] */
+    IntegratorKind integrator;
+    SmoothingKind smoothing;
+    /* run */
+    double t_end, snapshot_interval, probe_interval; /* [s] */
+    int until_steady;
+    char steady_probe[SPH_MAX_NAME];
+    double steady_window, steady_tol, steady_tmin; /* [s], [m], [s] */
+    double domain[4];  /* xmin, ymin, xmax, ymax [m] */
+    char name[SPH_MAX_NAME];
+    char source[256];
+    FluidRegion *fluids; int nfluids;
+    Wall *walls; int nwalls;
+    Inlet *inlets; int ninlets;
+    Outlet *outlets; int noutlets;
+    Probe probes[SPH_MAX_PROBES]; int nprobes;
+} Scene;
+
+/* Particle arrays (structure of arrays). Capacity cap >= n. */
+typedef struct {
+    int n, cap;
+    double *x, *y, *vx, *vy, *rho;     /* state [m], [m/s], [kg/m^3] */
+    double *x0, *y0, *vx0, *vy0, *rho0s; /* state at the start of the step (integrator) */
+    double *ax, *ay, *drho;            /* derivatives [m/s^2], [kg/m^3/s] */
+    double *p, *pr2, *c;               /* pressure [Pa], p/rho^2 [m^5/(kg s^2)], sound speed [m/s] */
+    double *msph;                      /* mass as an SPH neighbour [kg/m] (0 for repulsive walls) */
+    double *rep;                       /* 1 if the particle is a repulsive wall particle, else 0 */
+    double *mumax;                     /* max |mu_ij| over the neighbours [m/s] (time step) */
+    double *irho;                      /* 1/rho [m^3/kg] */
+    int8_t *kind;
+    int8_t *inlet;                     /* inlet index of a buffer particle, else -1 */
+    int64_t *id;
+    int *cell;                         /* cell index (scratch of the sort) */
+} Particles;
+
+/* Cell list: square cells of side >= 2h (kernel support) over a fixed box, row-major;
+ * particles are physically sorted by cell, cell c holds [start[c], start[c+1]). */
+typedef struct {
+    double x0, y0;   /* lower-left corner [m] */
+    double size;     /* cell side [m] */
+    int nx, ny;
+    int *start;      /* nx*ny + 1 */
+    int *count;      /* scratch */
+} CellList;
+
+typedef struct {
+    Scene sc;
+    Particles P, S;    /* particles and the sort scratch (swapped) */
+    CellList cl;
+    double h;          /* smoothing length [m] */
+    double mass;       /* particle mass rho0 dx^2 [kg/m] */
+    double c0;         /* speed of sound [m/s] */
+    char c0_rule[160];
+    double B;          /* Tait coefficient c0^2 rho0 / gamma [Pa] (Eq. 8) */
+    double Hmax;       /* deepest fluid column [m] */
+    double D;          /* Lennard-Jones strength g Hmax [m^2/s^2] */
+    double r0;         /* Lennard-Jones cut-off = repulsive wall spacing [m] */
+    double gnorm;      /* |g| [m/s^2] */
+    double t, dt, dt_min, dt_max;
+    long step;
+    int64_t next_id;
+    long n_injected, n_removed, n_lost;
+    double particle_steps; /* fluid particles advanced x steps */
+    int threads;
+    FILE *log;
+} Sim;
+
+/* scene.c */
+int scene_load(const char *path, Scene *sc, char *err, int errlen); /* 0 ok; 2 bad scene */
+void scene_free(Scene *sc);
+
+/* particles.c */
+void particles_alloc(Particles *P, int cap);
+void particles_free(Particles *P);
+void particles_reserve(Sim *s, int need);
+int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, int kind, int inlet);
+
+/* setup.c */
+double hydrostatic_density(const Sim *s, double depth); /* Tait inverted for p = rho0 g depth */
+int sim_setup(Sim *s, char *err, int errlen);
+
+/* cells.c */
+void cells_init(CellList *cl, double x0, double y0, double x1, double y1, double size);
+void cells_free(CellList *cl);
+/* remove KIND_REMOVED particles, sort the rest by cell (physically); returns the number of particles
+ * outside the cell box that were dropped (should be 0: the domain rule removes them first) */
+int cells_rebuild(Sim *s);
+int cells_index(const CellList *cl, double x, double y);
+
+/* forces.c */
+void eos_update(Sim *s);  /* p, p/rho^2, c from rho (Eqs. 7-8) */
+void forces_compute(Sim *s);
+double eos_pressure(double rho, double rho0, double B, double gamma);
+double eos_density(double p, double rho0, double B, double gamma);
+double sph_inv_sqrt(double x); /* the pair loop's 1/sqrt (tests) */
+
+/* integrator.c */
+int sim_step(Sim *s); /* one time step; returns 0 or the index of a non-finite particle + 1 */
+double sim_timestep(Sim *s);
+
+/* openbc.c */
+void openbc_apply(Sim *s); /* inlet conversion/creation, outlet and domain removal */
+
+/* probe.c */
+double probe_surface(const Sim *s, double x);
+void sim_diagnostics(const Sim *s, int *nfluid, double *ekin, double *vmax, double *rho_err);
+
+/* output.c */
+int write_vtp(const Sim *s, const char *path);
+int write_pvd(const char *dir, const double *times, int n);
+void logmsg(Sim *s, const char *fmt, ...)
+#ifdef __GNUC__
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* steady.c: the shared steady rule (compare/settle.py) over a probe series */
+typedef struct {
+    int settled;
+    double t_settled, w0, w1, mean, std;
+} SteadyResult;
+int steady_check(const double *t, const double *y, int n, double window, double tol, double tmin,
+                 SteadyResult *res);
+
+#endif

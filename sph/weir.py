@@ -1,0 +1,274 @@
+"""The sharp-crested weir scene (Lodomez et al. 2014, Sect. 3.3) built from ``meshes/weir.geo``.
+
+The geometry is read through the gmsh API only: parameters with ``gmsh.parser.getNumber``, the boundary
+pieces from the physical curves (``walls``, ``weir``, ``inlet``, ``outlet``, ``atmosphere``) and their end
+points (``getParametrizationBounds`` + ``getValue``, in the curve's own direction). No number of the
+weir is typed here; the model choices are documented in sph/WEIR.md.
+
+Public API::
+
+    g = read_geo("meshes/weir.geo", {"L_res": 3.0})     # -> Geometry (parameters, oriented segments)
+    b = build(scene_dict, "sph/scenes/weir.toml")       # -> Built (fluid, walls, inlets, outlets, probes, ...)
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .scene import REPO, SceneError
+
+Point = tuple[float, float]
+Segment = tuple[Point, Point]
+GROUPS = ("inlet", "outlet", "atmosphere", "walls", "weir")  # the physical curves of weir.geo (2D)
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """What a .geo file says: its parameters and, per physical curve, its segments (start, end) in the
+    direction of the curve (weir.geo's outline is counter-clockwise: the fluid is on the left)."""
+
+    path: str
+    params: dict[str, float]
+    curves: dict[str, list[Segment]]
+
+
+@dataclass
+class Built:
+    """The resolved pieces of a weir scene (scene.json's fluid, walls, inlets, outlets, probes)."""
+
+    fluid: list[dict]
+    walls: list[dict]
+    inlets: list[dict]
+    outlets: list[dict]
+    probes: list[dict]
+    domain: list[float]
+    c0: float = 0.0        # [m/s] explicit speed of sound (0: the core's automatic rule)
+    c0_vmax: float = 0.0   # [m/s] expected max |v| for the automatic rule
+    info: dict[str, Any] = field(default_factory=dict)  # Q, q, z, level, parameters: for the CLI
+
+
+def read_geo(path: str | os.PathLike, overrides: dict[str, float] | None = None,
+             scene_file: str | os.PathLike = "<scene>", key: str = "weir.geometry") -> Geometry:
+    """Open a .geo with ``-setnumber`` overrides and read its parameters and physical curves.
+
+    gmsh keeps ``-setnumber`` values for the life of the process (``finalize`` and ``onelab.clear`` do not
+    drop them), so every read runs the gmsh API in a fresh child process (results cached per file state)."""
+    overrides = {k: float(v) for k, v in (overrides or {}).items()}
+    path = Path(path)
+    if not path.is_file():
+        raise SceneError(scene_file, key, "no such geometry file", str(path))
+    st = path.stat()
+    ck = (str(path.resolve()), st.st_mtime_ns, st.st_size, tuple(sorted(overrides.items())))
+    if ck not in _CACHE:
+        code = "import json, sys; from sph.weir import _read_here; print(json.dumps(_read_here(*json.loads(sys.argv[1]))))"
+        env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+        r = subprocess.run([sys.executable, "-c", code, json.dumps([str(path), overrides])], capture_output=True,
+                           text=True, env=env)
+        if r.returncode != 0:
+            raise SceneError(scene_file, key, "gmsh cannot read it: " + (r.stderr.strip().splitlines() or ["?"])[-1],
+                             str(path))
+        _CACHE[ck] = json.loads(r.stdout.strip().splitlines()[-1])
+    d = _CACHE[ck]
+    params = d["params"]
+    unknown = [k for k in overrides if k not in params]
+    if unknown:
+        raise SceneError(scene_file, f"weir.*.geo.{unknown[0]}",
+                         f"not a parameter of {path.name}; known: " + ", ".join(sorted(params)), overrides[unknown[0]])
+    curves = {n: [(tuple(a), tuple(b)) for a, b in segs] for n, segs in d["curves"].items()}
+    missing = [g for g in GROUPS if g not in curves]
+    if missing:
+        raise SceneError(scene_file, key, f"{path.name} has no physical curve {missing[0]!r} (2D mode, dim3 = 0)",
+                         sorted(curves))
+    return Geometry(str(path), params, curves)
+
+
+_CACHE: dict[tuple, dict] = {}
+
+
+def _read_here(path: str, overrides: dict[str, float]) -> dict:
+    """The gmsh API reading itself (run in a child process by :func:`read_geo`)."""
+    import gmsh  # noqa: PLC0415
+
+    gmsh.initialize([""], readConfigFiles=False)  # first the file's own parameter names, no override
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(path)
+        names = set(gmsh.parser.getNames())
+    finally:
+        gmsh.finalize()
+    args = [""]
+    for k, v in overrides.items():
+        args += ["-setnumber", k, repr(float(v))]
+    gmsh.initialize(args, readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(path)
+        params = {}
+        for n in sorted(names):
+            v = gmsh.parser.getNumber(n)
+            if len(v) == 1:
+                params[n] = float(v[0])
+        curves: dict[str, list] = {}
+        for dim, tag in gmsh.model.getPhysicalGroups(1):
+            name = gmsh.model.getPhysicalName(dim, tag)
+            segs = []
+            for e in gmsh.model.getEntitiesForPhysicalGroup(dim, tag):
+                lo, hi = gmsh.model.getParametrizationBounds(1, int(e))
+                a = gmsh.model.getValue(1, int(e), [lo[0]])  # the curve's start ...
+                b = gmsh.model.getValue(1, int(e), [hi[0]])  # ... and end, in its own direction
+                segs.append([[float(a[0]), float(a[1])], [float(b[0]), float(b[1])]])
+            curves[name] = segs
+    finally:
+        gmsh.finalize()
+    return {"params": params, "curves": curves}
+
+
+def _chain(segs: list[Segment]) -> list[list[Point]]:
+    """Join segments end to start into polylines (in the curves' direction)."""
+    left = list(segs)
+    out: list[list[Point]] = []
+    while left:
+        line = list(left.pop(0))
+        grown = True
+        while grown:
+            grown = False
+            for i, (a, b) in enumerate(left):
+                if _same(a, line[-1]):
+                    line.append(b)
+                    left.pop(i)
+                    grown = True
+                    break
+                if _same(b, line[0]):
+                    line.insert(0, a)
+                    left.pop(i)
+                    grown = True
+                    break
+        out.append(line)
+    return out
+
+
+def _same(a: Point, b: Point) -> bool:
+    return abs(a[0] - b[0]) < 1e-9 and abs(a[1] - b[1]) < 1e-9
+
+
+def _join(a: list[Point], b: list[Point]) -> list[Point]:
+    """a then b, sharing the end point of a and the start of b."""
+    if not _same(a[-1], b[0]):
+        raise ValueError(f"weir.geo: the floor ends at {a[-1]} but the plate starts at {b[0]}")
+    return list(a) + list(b[1:])
+
+
+def _split_plate(line: list[Point]) -> tuple[list[Point], list[Point]]:
+    """Split the plate's polyline after the crest (its highest vertex farthest downstream): the upstream
+    face with the crest, and the downstream face, each with the fluid on its left."""
+    ymax = max(p[1] for p in line)
+    k = max(i for i, p in enumerate(line) if abs(p[1] - ymax) < 1e-12)
+    return line[: k + 1], line[k:]
+
+
+def resolve_case(w: dict, scene_file: str | os.PathLike) -> tuple[float, float, str]:
+    """(Q [m^3/s], z [m], case name or '') of a weir table: Q and z override the named case."""
+    case = w.get("case", "")
+    c = w.get("cases", {}).get(case, {}) if case else {}
+    Q = w.get("Q", c.get("Q"))
+    z = w.get("z", c.get("z"))
+    if Q is None:
+        raise SceneError(scene_file, "weir.Q", "missing value (give it or weir.case)")
+    if z is None:
+        raise SceneError(scene_file, "weir.z", "missing value (give it or weir.case)")
+    return float(Q), float(z), case
+
+
+def measured_head(w: dict, Q: float) -> float | None:
+    """The measured head [m] for discharge Q from ``weir.measured`` (exact match within 0.5 l/s)."""
+    for q, h in w.get("measured", []):
+        if abs(q - Q) < 5e-4:
+            return h
+    return None
+
+
+def build(scene: dict, scene_file: str | os.PathLike) -> Built:
+    """Expand a validated weir scene into scene.json pieces (fluid, walls, inlet, outlet, probes, c0)."""
+    w = scene["weir"]
+    num = scene["numerics"]
+    dx = num["dx"]
+    h = num["h_over_dx"] * dx  # [m] smoothing length
+    g = math.hypot(*scene["physics"]["gravity"])  # [m/s^2]
+    Q, z, case = resolve_case(w, scene_file)
+    geo_path = Path(w["geometry"])
+    if not geo_path.is_absolute():
+        geo_path = REPO / geo_path
+    dom = w["domain"]
+    full = read_geo(geo_path, w.get("full", {}).get("geo", {}), scene_file)
+    geo = full if dom == "full" else read_geo(geo_path, w.get("trim", {}).get("geo", {}), scene_file)
+    prm = geo.params
+    width = prm["width"]  # [m] flume width: a 2D run carries q = Q / width
+    q = Q / width  # [m^2/s]
+    # initial level above the crest: z is the depth above the FULL reservoir's floor (Table 1)
+    level = round(z - full.params["P"], 12)  # [m]
+
+    (floor_line,) = _chain(geo.curves["walls"])
+    (plate,) = _chain(geo.curves["weir"])
+    (inlet_line,) = _chain(geo.curves["inlet"])
+    (outlet_line,) = _chain(geo.curves["outlet"])
+    up, down = _split_plate(plate)
+    y_floor = min(p[1] for p in floor_line)
+    x_in = inlet_line[0][0]
+    x_face = min(p[0] for p in up)  # upstream face of the plate
+    y_top = max(p[1] for p in inlet_line)
+    y_down = outlet_line[0][1]
+    if not (y_floor < level < y_top):
+        raise SceneError(scene_file, "weir.z", f"initial level z - P = {level:g} m must lie between the "
+                         f"floor ({y_floor:g} m) and the top ({y_top:g} m) of the domain", z)
+    top_in = w["inflow_top"]
+    if not (y_floor < top_in <= y_top):
+        raise SceneError(scene_file, "weir.inflow_top", f"must lie between the floor ({y_floor:g} m) and "
+                         f"the top ({y_top:g} m)", top_in)
+    x_gauge = prm["x_gauge"]
+    if not (x_in < x_gauge < x_face):
+        raise SceneError(scene_file, "weir.*.geo.x_gauge", "the gauge must lie in the reservoir", x_gauge)
+
+    fluid = [{"name": "reservoir",
+              "polygon": [[x_in, y_floor], [x_face, y_floor], [x_face, level], [x_in, level]],
+              "velocity": [0.0, 0.0], "free_surface": level}]
+    # walls, the fluid on the left of each polyline. The floor and the plate form ONE polyline (no doubled
+    # particle at the joins). Repulsive walls are one line of particles, so the 2 mm plate keeps both faces.
+    # Layered (dynamic) walls put their layers to the right: the downstream face's layers would land in the
+    # reservoir, so the plate ends after the crest; the upstream face's layers, mitred at the crest, fill a
+    # 45-degree bevel under the crest (the experiment's bevelled edge) where the ventilated nappe never is.
+    wall_line = _join(floor_line, up if num.get("boundary", "repulsive") == "dynamic" else plate)
+    walls = [{"name": "walls+weir", "polyline": [list(p) for p in wall_line]}]
+    if top_in < y_top:  # the upstream end above the inflow segment is closed
+        walls.append({"name": "inlet_cap", "polyline": [[x_in, y_top], [x_in, top_in]]})
+    # inflow segment: from the floor up to inflow_top, unit normal into the domain (left of the curve)
+    (a, b) = inlet_line[0], inlet_line[-1]
+    n = (-(b[1] - a[1]), b[0] - a[0])
+    ln = math.hypot(*n)
+    inlets = [{"name": "inlet", "p0": [x_in, y_floor], "p1": [x_in, top_in],
+               "normal": [n[0] / ln, n[1] / ln], "q": q, "free_surface": max(level, top_in)}]
+    m = 4.0 * h  # [m] margin: inlet buffer, boundary layers, the outlet box
+    xs = [p[0] for p in outlet_line]
+    outlets = [{"name": "outlet", "box": [min(xs), y_down - m, max(xs), y_down]}]
+    probes = [{"name": "head", "x": x_gauge}]
+    x_right = max(p[0] for segs in geo.curves.values() for s in segs for p in s)
+    domain = [x_in - m, min(y_down, y_floor) - m, x_right, y_top]
+
+    # speed of sound: 10 x the fastest expected speed (Monaghan 1994). The fastest particle is the jet at
+    # the outlet, having fallen from at most the top of the domain: v_fall = sqrt(2 g (y_top - y_down)).
+    v_fall = math.sqrt(2.0 * g * (y_top - y_down))  # [m/s]
+    rule = w.get(dom, {}).get("c0_rule", "paper" if dom == "full" else "fall")
+    c0 = 0.0
+    if rule == "fall":
+        # the still reservoir needs only c0 >= 10 sqrt(g H) for a hydrostatic compression g H / c0^2 <= 1 %
+        c0 = 10.0 * max(v_fall, math.sqrt(g * (y_top - y_floor)))
+    info = {"case": case, "Q": Q, "q": q, "z": z, "level": level, "domain": dom, "c0_rule": rule,
+            "v_fall": v_fall, "params": prm, "geometry": str(geo_path), "y_down": y_down,
+            "measured": measured_head(w, Q),
+            "h_sph_paper": w.get("cases", {}).get(case, {}).get("h_sph_paper") if case else None}
+    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info)

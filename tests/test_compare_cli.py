@@ -1,0 +1,91 @@
+"""python -m compare: in-process (main) and as a subprocess; the report files; errors."""
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from compare._synthetic import write_foam_run, write_sph_run
+from compare.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("cli")
+    return (write_sph_run(d / "sph-A", dx=0.04, times=(8.0, 9.0)),
+            write_foam_run(d / "foam-A", cell=0.04, times=(8.0, 9.0)))
+
+
+def test_main_writes_the_report(runs, tmp_path, capsys):
+    out = tmp_path / "rep"
+    assert main([str(runs[0]), str(runs[1]), "-o", str(out)]) == 0
+    assert "wrote" in capsys.readouterr().out
+    names = {p.name for p in out.iterdir()}
+    assert {"index.html", "report.md", "scores.json", "profiles.png", "profiles_measured.png", "heads.png"} <= names
+    assert any(n.startswith("pressure_sph_") for n in names) and any(n.startswith("fields_vof_") for n in names)
+    page = (out / "index.html").read_text()
+    srcs = re.findall(r'<img src="([^"]*)"', page)
+    assert srcs and all(s.startswith("data:image/png;base64,") for s in srcs)  # one self-contained file
+    md = (out / "report.md").read_text()
+    for png in re.findall(r"!\[[^]]*\]\(([^)]+)\)", md):
+        assert (out / png).is_file()
+    data = json.loads((out / "scores.json").read_text())
+    assert [r["solver"] for r in data["runs"]] == ["sph", "openfoam"]
+    assert data["pairs"][0]["a"] == "sph-A" and data["pairs"][0]["b"] == "foam-A"
+    for r in data["runs"]:
+        assert r["head"] == pytest.approx(0.5, abs=1e-4)
+        assert r["window_source"] == "summary.json steady.window"
+        assert r["upper"]["rms"] < 0.02 and r["lower"]["rms"] < 0.03
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary left behind
+
+
+def test_window_override_and_replacing_a_report(runs, tmp_path):
+    out = tmp_path / "rep"
+    out.mkdir()
+    (out / "stale.txt").write_text("old")
+    assert main([str(runs[1]), "-o", str(out), "--window", "8.5", "9.5"]) == 0
+    assert not (out / "stale.txt").exists()
+    r = json.loads((out / "scores.json").read_text())["runs"][0]
+    assert r["window"] == [8.5, 9.5] and r["window_source"] == "--window" and r["n_frames"] == 1
+
+
+def test_errors_name_the_missing_file_and_write_nothing(runs, tmp_path, capsys):
+    out = tmp_path / "rep"
+    assert main([str(tmp_path / "nowhere"), "-o", str(out)]) == 1
+    assert "nowhere: no such run directory" in capsys.readouterr().err
+    assert main([str(runs[0]), "-o", str(out), "--window", "20", "30"]) == 1
+    assert "no frame in the window 20..30 s" in capsys.readouterr().err
+    assert not out.exists()
+    assert main(["sweep"]) == 2
+    assert "not built yet" in capsys.readouterr().err
+
+
+def test_help_and_subprocess(runs, tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    h = subprocess.run([sys.executable, "-m", "compare", "--help"], capture_output=True, text=True, env=env)
+    assert h.returncode == 0 and "--window" in h.stdout and "RUN" in h.stdout
+    out = tmp_path / "sub"
+    p = subprocess.run([sys.executable, "-m", "compare", str(runs[1]), "-o", str(out), "--max-frames", "1"],
+                       capture_output=True, text=True, env=env)
+    assert p.returncode == 0, p.stderr
+    assert (out / "index.html").is_file() and "foam-A: h = 0.5000 m" in p.stdout
+    bad = subprocess.run([sys.executable, "-m", "compare", str(runs[1] / "nope")], capture_output=True,
+                         text=True, env=env)
+    assert bad.returncode == 1 and "nope: no such run directory" in bad.stderr
+
+
+def test_an_unmeasured_discharge_scores_against_the_weir_equations_only(tmp_path):
+    run = write_sph_run(tmp_path / "q56", h=0.29, dx=0.04, Q=0.056, times=(9.0,), bounds=(-1.7, -0.8, 0.8, 0.5))
+    out = tmp_path / "rep"
+    assert main([str(run), "-o", str(out)]) == 0
+    assert not (out / "profiles_measured.png").exists()
+    r = json.loads((out / "scores.json").read_text())["runs"][0]
+    assert [x["kind"] for x in r["head_refs"]] == ["weir equation"] * 3
+    assert r["head_refs"][0]["head"] == pytest.approx(0.2862, abs=1e-4)  # Rehbock 1929 at 56 l/s
+    assert r["upper_measured"] is None
+    assert len(r["profile"]["upper_mean"]) == len(r["profile"]["x"])

@@ -1,0 +1,161 @@
+"""compare.surfaces: the kernel, the SPH fluid indicator, the VOF contour, reading surfaces off."""
+import math
+
+import numpy as np
+import pytest
+
+from compare._synthetic import lower_surface, upper_surface, write_foam_run
+from compare.readers import read_run
+from compare.surfaces import (Surface, cubic_spline_2d, foam_surface, particle_indicator, read_off,
+                              surface_from_contour)
+
+
+def _integral_2d(w, h):
+    r = np.linspace(0, 2.2 * h, 200001)
+    return float(np.trapezoid(w(r / h, h) * 2 * np.pi * r, r))
+
+
+def test_cubic_spline_integrates_to_one_and_is_continuous():
+    for h in (0.013, 1.0):
+        assert _integral_2d(cubic_spline_2d, h) == pytest.approx(1.0, rel=1e-6)
+        eps = 1e-9
+        for q in (1.0, 2.0):
+            assert cubic_spline_2d(q - eps, h) == pytest.approx(cubic_spline_2d(q + eps, h), abs=1e-6 / h ** 2)
+        assert cubic_spline_2d(2.5, h) == 0.0
+
+
+def test_the_papers_printed_eq12_is_neither_normalised_nor_continuous():
+    """Eq. 12 as printed, (2 - q)^3 without 1/6: it jumps at q = 1 and integrates to about 2.3, not 1."""
+    def printed(q, h):
+        a = 15 / (7 * math.pi * h * h)
+        return a * np.where(q < 1, 2 / 3 - q * q + 0.5 * q ** 3, np.where(q <= 2, (2 - q) ** 3, 0.0))
+    assert printed(1 - 1e-9, 1.0) != pytest.approx(printed(1 + 1e-9, 1.0), rel=0.1)
+    assert _integral_2d(printed, 1.0) > 2.0
+
+
+def _lattice(dx, top, x0=-0.6, x1=0.6, depth=0.5, shape=None):
+    xs = (np.arange(np.floor(x0 / dx), np.ceil(x1 / dx)) + 0.5) * dx
+    ys = top - (np.arange(0, int(depth / dx)) + 0.5) * dx
+    X, Y = np.meshgrid(xs, ys)
+    X, Y = X.ravel(), Y.ravel()
+    if shape is not None:
+        keep = Y < shape(X)
+        X, Y = X[keep], Y[keep]
+    return np.column_stack([X, Y])
+
+
+@pytest.mark.parametrize("dx", [0.01, 0.02, 0.04])
+def test_indicator_recovers_a_flat_surface_from_a_lattice_below_it(dx):
+    """Particles at y = -(k + 1/2) dx: the 0.5 iso-line lies at y = 0, to well under dx; 1 in the bulk."""
+    xy = _lattice(dx, 0.0)
+    grid = particle_indicator(xy, dx * dx, 1.3 * dx, dx / 2, (-0.5, -0.4, 0.5, 0.2))
+    c = grid.point_data["indicator"].reshape(grid.dimensions[1], grid.dimensions[0])
+    bulk = c[(np.arange(c.shape[0]) * dx / 2 - 0.4) < -0.1][:, 20:-20]
+    assert np.abs(bulk - 1).max() < 0.005
+    s = surface_from_contour(grid.contour([0.5], scalars="indicator"), 0.0)
+    ys = np.concatenate([s.crossings(x) for x in np.linspace(-0.3, 0.3, 13)])
+    assert np.abs(ys).max() < 0.01 * dx
+
+
+def test_a_lone_particle_stays_below_one_half():
+    dx = 0.02
+    g = particle_indicator(np.array([[0.0, 0.0]]), dx * dx, 1.3 * dx, dx / 4, (-0.1, -0.1, 0.1, 0.1))
+    assert g.point_data["indicator"].max() == pytest.approx((2 / 3) * 15 / (7 * math.pi * 1.69), rel=1e-3)
+    assert g.point_data["indicator"].max() < 0.5
+
+
+def test_indicator_recovers_the_eq1_surface_from_a_lattice_below_it():
+    """A curved, sloping surface (Eq. 1, h = 0.5 m): the lattice itself steps by dx/2, the iso-line stays
+    within a third of dx on average of the true surface."""
+    dx, h = 0.02, 0.5
+    xy = _lattice(dx, 0.6, -0.5, 1.0, 1.2, shape=lambda x: upper_surface(x, h))
+    grid = particle_indicator(xy, dx * dx, 1.3 * dx, dx / 2, (-0.45, -0.6, 0.95, 0.7))
+    s = surface_from_contour(grid.contour([0.5], scalars="indicator"), 0.0)
+    x = np.linspace(-0.4, 0.9, 60)
+    err = np.array([s.column(xk, 2 * dx)[0] for xk in x]) - upper_surface(x, h)
+    assert np.sqrt(np.mean(err ** 2)) < 0.33 * dx
+    assert np.abs(err).max() < 0.6 * dx
+
+
+def _polyline(x, y):
+    p = np.column_stack([x, y])
+    return np.stack([p[:-1], p[1:]], axis=1)
+
+
+def test_crossings_and_columns_on_analytic_segments():
+    x = np.linspace(0, 1, 101)
+    segs = np.concatenate([_polyline(x, 1.0 + 0 * x), _polyline(x, 0.2 + 0 * x),  # a water layer 0.2..1
+                           _polyline(x, 1.5 + 0 * x), _polyline(x, 1.48 + 0 * x),  # a thin droplet above
+                           _polyline(x, -0.5 + 0 * x)])  # a lone crossing below: a pool top
+    s = Surface(0.0, segs)
+    assert s.crossings(0.333) == pytest.approx([1.5, 1.48, 1.0, 0.2, -0.5])
+    assert s.column(0.333) == pytest.approx((1.5, 1.48))
+    assert s.column(0.333, min_thickness=0.05) == pytest.approx((1.0, 0.2))
+    assert s.crossings(0.5).size == 5  # a shared vertex counts once
+    assert all(math.isnan(v) for v in s.column(2.0))
+    single = Surface(0.0, _polyline(x, 0.3 + 0 * x))
+    top, bottom = single.column(0.5)
+    assert top == pytest.approx(0.3) and math.isnan(bottom)
+
+
+def test_read_off_exact_on_the_analytic_nappes():
+    h = 0.56
+    xu = np.linspace(-1.2 * h, 2.2 * h, 2001)
+    xl = np.linspace(1e-6, 2.2 * h, 2001)
+    s = Surface(3.0, np.concatenate([_polyline(xu, upper_surface(xu, h)), _polyline(xl, lower_surface(xl, h))]))
+    x = np.linspace(-0.98 * h, 2 * h, 50)  # Eq. 1's range (the synthetic surface kinks at x = -h)
+    p = read_off([s], x, 0.0, x_gauge=-0.9 * h)
+    assert np.nanmax(np.abs(p.upper[0] - upper_surface(x, h))) < 1e-5
+    low = x > 0
+    assert np.nanmax(np.abs(p.lower[0, low] - lower_surface(x[low], h))) < 1e-5
+    assert np.all(np.isnan(p.lower[0, ~low]))
+    mean, lo, hi = p.stat("upper")
+    assert np.array_equal(mean, lo) and np.array_equal(lo, hi)
+
+
+def test_foam_contour_recovers_the_synthetic_surface(tmp_path):
+    cell, h = 0.02, 0.5
+    run = read_run(write_foam_run(tmp_path / "foam", h=h, cell=cell, times=(10.0,)))
+    s, sl = foam_surface(run.foam_mesh(0), 10.0)
+    assert "alpha.water" in sl.point_data
+    x = np.linspace(0.05, 0.7, 30)
+    p = read_off([s], x, 2 * cell)
+    assert np.nanmax(np.abs(p.upper[0] - upper_surface(x, h))) < 0.25 * cell
+    assert np.nanmax(np.abs(p.lower[0] - lower_surface(x, h))) < 0.25 * cell
+    assert p.head[0] == pytest.approx(h, abs=0.05 * cell)
+
+
+def _particles(xy, kind, density=None):
+    import pyvista as pv
+    poly = pv.PolyData(np.column_stack([xy, np.zeros(len(xy))]))
+    poly.point_data["kind"] = np.asarray(kind, dtype=np.int32)
+    poly.point_data["density"] = np.full(len(xy), 1000.0) if density is None else density
+    return poly
+
+
+def test_sph_surface_uses_fluid_particles_only_and_tolerates_disorder():
+    """Wall (kind 1) and inlet-buffer (kind 2) particles above the water do not move the surface; a lattice
+    jittered by +-0.15 dx still gives the flat surface to 0.08 dx RMS."""
+    from compare.surfaces import sph_surface
+    dx = 0.02
+    fluid = _lattice(dx, 0.0)
+    rng = np.random.default_rng(1)
+    jittered = fluid + rng.uniform(-0.15 * dx, 0.15 * dx, fluid.shape)
+    lid = np.column_stack([np.linspace(-0.6, 0.6, 61), np.full(61, 0.5 * dx)])  # touching the surface
+    for xy in (fluid, jittered):
+        p = _particles(np.concatenate([xy, lid, lid + [0, dx]]),
+                       [0] * len(xy) + [1] * len(lid) + [2] * len(lid))
+        s, _ = sph_surface(p, 0.0, dx, 1.3, (-0.5, -0.4, 0.5, 0.2))
+        ys = np.array([s.column(x, 2 * dx)[0] for x in np.linspace(-0.3, 0.3, 25)])
+        assert np.abs(ys).max() < 0.2 * dx  # the top row itself moves by up to 0.15 dx
+        assert np.sqrt(np.mean(ys ** 2)) < 0.08 * dx  # smoother than the jitter itself (std 0.087 dx)
+
+
+def test_sph_surface_volumes_follow_the_density():
+    """V = m / rho: a lattice compressed to 0.99 dx spacing at rho = rho0 / 0.99^2 fills the same height."""
+    from compare.surfaces import sph_surface
+    dx = 0.02
+    xy = _lattice(dx, 0.0) * 0.99
+    p = _particles(xy, np.zeros(len(xy)), np.full(len(xy), 1000.0 / 0.99 ** 2))
+    s, _ = sph_surface(p, 0.0, dx, 1.3, (-0.5, -0.4, 0.5, 0.2))
+    assert s.column(0.05, 2 * dx)[0] == pytest.approx(0.0, abs=0.03 * dx)

@@ -1,0 +1,130 @@
+"""sph.weir: the weir scene from meshes/weir.geo (physical groups, -setnumber overrides) and its open
+boundaries in a short run of the core (inflow flux, outflow removal)."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from sph import scene as S
+from sph import weir as W
+
+REPO = Path(__file__).resolve().parent.parent
+GEO = REPO / "meshes" / "weir.geo"
+SCENE = REPO / "sph" / "scenes" / "weir.toml"
+CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))
+
+
+def _resolve(*overrides: str) -> dict:
+    return S.resolve(S.load(SCENE, list(overrides)), SCENE)
+
+
+def test_geometry_from_physical_groups():
+    g = W.read_geo(GEO)
+    P, L, t = g.params["P"], g.params["L_res"], g.params["t_plate"]
+    assert set(W.GROUPS) <= set(g.curves)
+    (floor,) = g.curves["walls"]
+    assert floor == ((-L, -P), (0.0, -P))  # the reservoir floor, downstream: water above (on the left)
+    plate = W._chain(g.curves["weir"])[0]
+    assert plate == [(0.0, -P), (0.0, 0.0), (t, 0.0), (t, g.params["y_down"])]
+    (inlet,) = g.curves["inlet"]
+    assert inlet[0][0] == inlet[1][0] == -L
+    (outlet,) = g.curves["outlet"]
+    assert outlet[0][1] == outlet[1][1] == g.params["y_down"] == -P  # the default: the full fall
+
+
+def test_full_domain_scene_is_built_from_the_groups():
+    r = _resolve('weir.domain="full"')
+    g = W.read_geo(GEO)
+    P, L, t = g.params["P"], g.params["L_res"], g.params["t_plate"]
+    (wall,) = [w for w in r["walls"] if w["name"] == "walls+weir"]
+    assert wall["polyline"] == [[-L, -P], [0.0, -P], [0.0, 0.0], [t, 0.0], [t, -P]]  # paper preset: both faces
+    (inl,) = r["inlets"]
+    assert inl["p0"] == [-L, -P] and inl["p1"] == [-L, 0.0] and inl["normal"] == [1.0, 0.0]
+    assert inl["q"] == pytest.approx(0.156 / g.params["width"])  # A2: q = Q / 0.2 m
+    (cap,) = [w for w in r["walls"] if w["name"] == "inlet_cap"]
+    assert cap["polyline"] == [[-L, g.params["y_top"]], [-L, 0.0]]  # closes the upstream end above the inflow
+    (out,) = r["outlets"]
+    assert out["box"][0] == t and out["box"][2] == g.params["x_down"] and out["box"][3] == -P
+    (fl,) = r["fluid"]
+    assert fl["polygon"] == pytest.approx([[-L, -P], [0.0, -P], [0.0, 3.0 - P], [-L, 3.0 - P]])  # A2: z = 3.0 m
+    assert r["probes"] == [{"name": "head", "x": g.params["x_gauge"]}]
+    assert r["run"]["steady"]["probe"] == "head"
+    d = r["domain"]
+    assert d[0] < -L and d[1] < -P and d[2] == g.params["x_down"] and d[3] == g.params["y_top"]
+
+
+def test_dynamic_walls_drop_the_downstream_face():
+    r = _resolve('numerics.preset="improved"', 'weir.domain="full"')
+    g = W.read_geo(GEO)
+    (wall,) = [w for w in r["walls"] if w["name"] == "walls+weir"]
+    assert wall["polyline"][-1] == [g.params["t_plate"], 0.0]  # ends after the crest
+
+
+def test_setnumber_overrides_reach_the_scene():
+    r = _resolve('weir.domain="trim"', "weir.trim.geo.L_res=2.5", "weir.trim.geo.P=1.5",
+                 "weir.trim.geo.y_down=-0.6")
+    (fl,) = r["fluid"]
+    xs = [p[0] for p in fl["polygon"]]
+    ys = [p[1] for p in fl["polygon"]]
+    assert min(xs) == -2.5 and min(ys) == -1.5
+    # z is the depth above the FULL reservoir's floor: the initial level above the crest is kept
+    assert max(ys) == pytest.approx(3.0 - W.read_geo(GEO).params["P"])
+    assert r["inlets"][0]["p0"] == [-2.5, -1.5]
+    assert r["outlets"][0]["box"][3] == -0.6
+    # the trimmed c0: 10 max(sqrt(2 g (y_top - y_down)), sqrt(g (y_top - floor)))
+    y_top = W.read_geo(GEO).params["y_top"]
+    assert r["physics"]["c0"] == pytest.approx(10 * max(math.sqrt(2 * 9.81 * (y_top + 0.6)),
+                                                        math.sqrt(9.81 * (y_top + 1.5))))
+
+
+def test_cases_and_bad_weir_keys(tmp_path):
+    r = _resolve('weir.case="B1"')
+    assert r["inlets"][0]["q"] == pytest.approx(0.089 / 0.2)
+    with pytest.raises(S.SceneError, match=r"weir\.case: no such case"):
+        _resolve('weir.case="C9"')
+    with pytest.raises(S.SceneError, match=r"weir\.\*\.geo\.Lres: not a parameter of weir\.geo"):
+        _resolve("weir.trim.geo.Lres=2.0")
+    with pytest.raises(S.SceneError, match=r"weir\.z: initial level"):
+        _resolve("weir.z=9.0")
+    f = tmp_path / "w.toml"
+    f.write_text(SCENE.read_text().replace('domain = "trim"', 'domain = "trim"\n[[fluid]]\nbox = [0, 0, 1, 1]\n[weir.x]'))
+    with pytest.raises(S.SceneError):
+        S.load(f)
+
+
+def _core_or_skip():
+    if not CORE.is_file():
+        pytest.skip("the SPH core is not built (make build/sph)")
+
+
+def test_inflow_flux_and_outflow(tmp_path):
+    """A small weir (1 m reservoir 0.4 m deep, 0.3 m fall, dx = 0.02 m): over a long window the injected
+    particles carry q within 1 %, the outlet removes the jet and nothing else leaves the domain."""
+    _core_or_skip()
+    run = tmp_path / "run"
+    ov = ['weir.domain="trim"', "weir.trim.geo.L_res=1.0", "weir.trim.geo.P=0.4", "weir.trim.geo.y_down=-0.3",
+          "weir.trim.geo.x_gauge=-0.5", "weir.trim.geo.x_down=0.6", "weir.Q=0.01", "weir.z=2.85",
+          "numerics.dx=0.02", "run.t_end=3.0", "run.snapshot_interval=1.0"]
+    r = subprocess.run([sys.executable, "-m", "sph", "run", str(SCENE), "-o", str(run), "--quiet",
+                        *[a for o in ov for a in ("--set", o)]], cwd=REPO, capture_output=True, text=True,
+                       env={**os.environ, "SPH_CORE": str(CORE)})
+    assert r.returncode == 0, r.stderr
+    res = json.loads((run / "scene.json").read_text())
+    q, dx = res["inlets"][0]["q"], res["numerics"]["dx"]
+    from sph.__main__ import read_probes
+
+    p = read_probes(run / "probes.csv")
+    t, ninj = p["t"], p["n_injected"]
+    i0 = next(i for i, v in enumerate(t) if v >= 1.0)
+    flux = (ninj[-1] - ninj[i0]) * dx * dx / (t[-1] - t[i0])  # [m^2/s] volume flux at rho0
+    assert flux == pytest.approx(q, rel=0.01)
+    assert p["n_removed"][-1] > 0  # the jet reached the outlet and was removed there
+    assert p["n_lost"][-1] == 0
+    # bookkeeping: fluid count change = injected - removed - lost
+    assert p["n_fluid"][-1] - p["n_fluid"][0] == (ninj[-1] - ninj[0]) - (p["n_removed"][-1] - p["n_removed"][0])
