@@ -12,8 +12,9 @@ above the last particle row of a flat surface, where the lattice's own free surf
 gives c(0) = (2/3) alpha_d dx^2 = 0.27 < 0.5: splashes drop out by themselves.
 
 From a surface: the head at the gauge (topmost crossing of x = GAUGE_X) and, on vertical stations, the
-upper nappe (top of the topmost water column) and the lower nappe (bottom of that column). Columns thinner
-than `min_thickness` (default 2 dx or 2 cells) are ignored (droplets, spray).
+upper nappe (top of the topmost water column) and the lower nappe (bottom of that column). Air gaps thinner
+than `min_thickness` (default 2 dx or 2 cells) inside a column are closed (bubbles, sparse particles) and
+columns thinner than it are ignored (droplets, spray).
 """
 from __future__ import annotations
 
@@ -57,15 +58,23 @@ class Surface:
         return np.sort(ya[hit] + f * (yb[hit] - ya[hit]))[::-1]
 
     def column(self, x: float, min_thickness: float = 0.0) -> tuple[float, float]:
-        """(top, bottom) [m] of the topmost water column at x thicker than min_thickness, taking the iso-line
-        crossings from the top as alternately air->water and water->air (air above the flow). NaN where
-        there is no crossing (top) or no closing crossing (bottom)."""
+        """(top, bottom) [m] of the topmost water column at x, taking the iso-line crossings from the top as
+        alternately air->water and water->air (air above the flow). Water columns separated by an air gap
+        thinner than min_thickness (a bubble, a sparse patch of particles) are one column; columns thinner
+        than min_thickness (droplets, spray) are skipped. NaN where there is no crossing (top) or no
+        closing crossing (bottom)."""
         c = self.crossings(x)
+        cols: list[list[float]] = []
         for k in range(0, len(c), 2):
-            top = c[k]
-            bottom = c[k + 1] if k + 1 < len(c) else math.nan
+            top = float(c[k])
+            bottom = float(c[k + 1]) if k + 1 < len(c) else math.nan
+            if cols and not math.isnan(cols[-1][1]) and cols[-1][1] - top < min_thickness:
+                cols[-1][1] = bottom  # close the thin air gap
+            else:
+                cols.append([top, bottom])
+        for top, bottom in cols:
             if math.isnan(bottom) or top - bottom >= min_thickness:
-                return float(top), float(bottom)
+                return top, bottom
         return math.nan, math.nan
 
 

@@ -22,8 +22,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--z", type=float, help="initial water depth above the reservoir floor [m] (overrides "
                     "the case)")
     ap.add_argument("--init", choices=("case", "rehbock"), default="case",
-                    help="initial state: 'case' still water at depth z (Table 1, default); 'rehbock' the "
-                    "reservoir at the Rehbock head moving at Q/(width (P+h)), which settles sooner")
+                    help="initial state: 'case' still water at depth z (Table 1, default: the reservoir fills "
+                    "gradually, little sloshing); 'rehbock' still water at the Rehbock head (measured: "
+                    "a +-3 cm seiche, no faster)")
     ap.add_argument("--cell", type=float, default=0.04, help="cell size at the free surface and the crest "
                     "[m] (default 0.04); the far field coarsens to max(4 cell, 0.12) <= 0.16 m")
     ap.add_argument("--np", type=int, default=1, help="MPI ranks (>1: decomposePar method simple, mpirun, "
@@ -62,7 +63,8 @@ def main(argv: list[str] | None = None) -> int:
         name = (args.case if Q == Q0 else f"Q{Q * 1000:g}") + "-rehbock"
     # fields about every 5 s, and always at the end time (reconstructPar needs a time to reconstruct)
     write = args.t_end / max(1, round(args.t_end / 5.0)) if args.t_end > 0 else 5.0
-    kw = dict(Q=Q, z=z, U0=U0, endTime=args.t_end, writeInterval=write, nProcs=args.np, L_res=args.L_res, grow=args.grow)
+    kw = dict(Q=Q, z=z, U0=U0, endTime=args.t_end, writeInterval=write, nProcs=args.np, L_res=args.L_res,
+              grow=args.grow)
     if args.y_down is not None:
         kw["y_down"] = args.y_down
     try:

@@ -46,9 +46,11 @@ CASES: dict[str, tuple[float, float]] = {
 # measured heads 1.5 m upstream [m] by discharge [m^3/s] (the paper, section 4 and Table 2)
 MEASURED_HEAD: dict[float, float] = {0.156: 0.565, 0.111: 0.474, 0.089: 0.406}
 # the steady rule (compare.settle) as applied to the head series: window W [s], tol [m], t_min [s].
-# W = 2 s spans about one seiche period of the reservoir (2 L / sqrt(g (P + h)) = 1.7 s); tol = 1 mm
-# is 0.2-0.3 % of the heads; t_min = 2 s skips the start.
-SETTLE: dict[str, float] = {"window": 2.0, "tol": 1e-3, "t_min": 2.0}
+# W = 2 s spans about one seiche period of the reservoir (2 L / sqrt(g (P + h)) = 1.7 s). tol = 0.5 mm:
+# the head approaches its limit exponentially with the reservoir time constant A h / (1.5 Q) ~ 2.4 s
+# (A = L_res width), so a rise below tol per window leaves about tol/W * 2.4 s ~ 0.6 mm to go; 1 mm left
+# runs ~1 mm short. t_min = 2 s skips the start.
+SETTLE: dict[str, float] = {"window": 2.0, "tol": 5e-4, "t_min": 2.0}
 
 
 class ParameterError(ValueError):
@@ -187,10 +189,11 @@ class Parameters:
 
 
 def rehbock_start(Q: float, P: float = 2.8, width: float = 0.2, g: float = 9.81) -> dict[str, float]:
-    """A start close to the steady state: the reservoir filled to the Rehbock head above the crest and
-    moving at the mean approach velocity Q / (width (P + h))."""
+    """Still water at the Rehbock head above the crest. Measured (A2, 4 cm): it excites a seiche of
+    +-3 cm that is still +-0.3 cm after 14 s, so it settles no sooner than Table 1's filling start.
+    (Adding the approach velocity Q / (width (P + h)) as U0 was worse: the surge on the plate.)"""
     h = rehbock_head(Q, P, width, g)
-    return {"z": P + h, "U0": Q / (width * (P + h))}
+    return {"z": P + h, "U0": 0.0}
 
 
 def _fmt(v: float | int) -> str:

@@ -230,16 +230,21 @@ def weir_report(run: Path, res: dict, sc: dict, Q: float, case: str) -> dict:
         "head_std": s.std, "head_tail": sum(tail) / len(tail) if tail else None, "t_end": t[-1],
         "measured": measured_head(w, Q),
         "h_sph_paper": w.get("cases", {}).get(case, {}).get("h_sph_paper") if case else None,
-        "status": summ.get("status"), "wall_s": summ.get("wall_time_s", summ.get("wall_s")),
-        "particles": summ.get("particles", summ.get("n_particles")), "n_fluid_end": p["n_fluid"][-1],
-        "c0": summ.get("c0", res["physics"]["c0"]),
+        "status": summ.get("status"), "wall_s": summ.get("wall_time_s"),
+        "particles": summ.get("particles", {}), "n_fluid_end": p["n_fluid"][-1],
+        "c0": summ.get("physics", {}).get("c0", res["physics"]["c0"]),
     }
 
 
 def format_report(r: dict) -> str:
     lines = [f"run {r['run']}: {r['case'] or 'Q = ' + _fmt(r['Q']) + ' m^3/s'}, dx = {_fmt(r['dx'])} m, "
              f"domain {r['domain']}, status {r['status']}, t = {r['t_end']:.2f} s, "
-             f"{int(r['n_fluid_end'])} fluid particles, c0 = {r['c0']:.1f} m/s"]
+             f"{int(r['n_fluid_end'])} fluid particles, c0 = {r['c0']:.1f} m/s"
+             + (f", wall {r['wall_s']:.0f} s" if r["wall_s"] else "")]
+    pt = r["particles"]
+    if pt:
+        lines.append(f"particles: injected {pt.get('injected')}, removed {pt.get('removed')}, lost {pt.get('lost')}, "
+                     f"boundary {pt.get('boundary')}")
     if r["settled"]:
         h = r["head"]
         lines.append(f"head 1.5 m upstream: {h:.4f} m (settled at t = {r['t_settled']:.2f} s, std {r['head_std']:.4f} m)")
@@ -272,15 +277,15 @@ def _bench(a: argparse.Namespace) -> int:
                     print(f"sph bench: the core failed at dx = {dx} on {th} threads (exit {rc})", file=sys.stderr)
                     return rc or 1
                 pss = summ.get("particle_steps_per_s")
-                rows.append((dx, th, summ.get("n_fluid", summ.get("particles")), summ.get("steps"),
-                             summ.get("wall_time_s", summ.get("wall_s")), pss))
+                pt = summ.get("particles", {})
+                rows.append((dx, th, pt.get("fluid_initial"), summ.get("steps"), summ.get("wall_time_s"), pss))
                 n = res["numerics"]
                 physics = (f"preset {n['preset']}: kernel {n['kernel']}, viscosity {n['viscosity']} "
                            f"(alpha {n['alpha']}, beta {n['beta']}), boundary {n['boundary']}, density "
                            f"{n['density']}, integrator {n['integrator']}, h/dx {n['h_over_dx']}, CFL {n['cfl']}")
     print(f"SPH bench: dam break, tank 4 m x 3 m, column 1 m x 2 m, {a.steps} steps per run")
     print(f"physics: {physics}")
-    print(f"{'dx [m]':>8} {'threads':>7} {'particles':>9} {'steps':>6} {'wall [s]':>9} {'particle-steps/s':>17}")
+    print(f"{'dx [m]':>8} {'threads':>7} {'fluid':>9} {'steps':>6} {'wall [s]':>9} {'particle-steps/s':>17}")
     for dx, th, n, st, wall, pss in rows:
         print(f"{dx:>8g} {th:>7d} {n!s:>9} {st!s:>6} {wall if wall is None else f'{wall:.2f}':>9} "
               f"{pss if pss is None else f'{pss:.3e}':>17}")

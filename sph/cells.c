@@ -76,5 +76,8 @@ int cells_rebuild(Sim *s)
     P->n = acc;
     S->n = 0;
     P->cap = S->cap = tmp.cap;
+    /* the cell of each sorted particle: the pair loops use it (not the moving position) */
+    for (int c = 0; c < nc; c++)
+        for (int k = cl->start[c]; k < cl->start[c + 1]; k++) P->cell[k] = c, P->celld[k] = c;
     return dropped;
 }

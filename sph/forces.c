@@ -1,5 +1,7 @@
 /* forces.c: equation of state and the SPH right-hand sides (Eqs. 7-10, 13-14 and the chosen schemes). */
+#include <omp.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 #include <math.h>
 
@@ -65,7 +67,6 @@ static inline double inv_sqrt(double x)
     y = y * (1.5 - hx * y * y);
     y = y * (1.5 - hx * y * y);
     y = y * (1.5 - hx * y * y);
-    y = y * (1.5 - hx * y * y);
     return y;
 }
 
@@ -74,9 +75,31 @@ double sph_inv_sqrt(double x) { return inv_sqrt(x); }
 /* constants and arrays of one force evaluation */
 typedef struct {
     double h, invh, h2x4, eta2, alpha, beta, nu4, dcoef, gc2, D, r02, inv;
-    const double *X, *Y, *VX, *VY, *RHO, *PR2, *C, *MS, *REP, *IRHO;
+    const double *X, *Y, *VX, *VY, *RHO, *PR2, *C, *MS, *REP, *IRHO, *CELLD;
+    const int *cell;
     const CellList *cl;
 } PairCtx;
+
+static void make_ctx(Sim *s, PairCtx *k)
+{
+    Particles *P = &s->P;
+    const double h = s->h;
+    k->h = h;
+    k->invh = 1.0 / h;
+    k->h2x4 = 4.0 * h * h;                          /* support radius^2 [m^2] */
+    k->eta2 = 0.01 * h * h;                         /* Eq. 14 [m^2] */
+    k->alpha = s->sc.alpha, k->beta = s->sc.beta;   /* Eq. 13 [-] */
+    k->nu4 = 4.0 * s->sc.nu;                        /* Lo & Shao (2002) [m^2/s] */
+    k->dcoef = 2.0 * s->sc.delta * h * s->c0;       /* delta-SPH [m^2/s] */
+    k->gc2 = s->sc.rho0 * s->gnorm / (s->c0 * s->c0); /* hydrostatic correction [kg/m^4] */
+    k->D = s->D, k->r02 = s->r0 * s->r0;            /* Monaghan (1994) [m^2/s^2], [m^2] */
+    k->X = P->x, k->Y = P->y, k->VX = P->vx, k->VY = P->vy, k->RHO = P->rho, k->PR2 = P->pr2, k->C = P->c;
+    k->MS = P->msph, k->REP = P->rep, k->IRHO = P->irho;
+    k->cell = P->cell;
+    k->CELLD = P->celld;
+    k->cl = &s->cl;
+    k->inv = 1.0 / s->cl.size;
+}
 
 #define FL_NAME_I pair_cubic
 #define FL_NAME forces_cubic
@@ -84,6 +107,11 @@ typedef struct {
 #define FL_LAMINAR 0
 #define FL_DELTA 0
 #include "forces_loop.h"
+#define FL_SYM sym_cubic
+#define FL_SYM_I sympair_cubic
+#include "forces_pairs.h"
+#undef FL_SYM
+#undef FL_SYM_I
 #undef FL_NAME
 #undef FL_NAME_I
 #undef FL_LAMINAR
@@ -93,6 +121,11 @@ typedef struct {
 #define FL_LAMINAR 0
 #define FL_DELTA 1
 #include "forces_loop.h"
+#define FL_SYM sym_cubic_delta
+#define FL_SYM_I sympair_cubic_delta
+#include "forces_pairs.h"
+#undef FL_SYM
+#undef FL_SYM_I
 #undef FL_NAME
 #undef FL_NAME_I
 #undef FL_LAMINAR
@@ -102,6 +135,11 @@ typedef struct {
 #define FL_LAMINAR 1
 #define FL_DELTA 0
 #include "forces_loop.h"
+#define FL_SYM sym_cubic_lam
+#define FL_SYM_I sympair_cubic_lam
+#include "forces_pairs.h"
+#undef FL_SYM
+#undef FL_SYM_I
 #undef FL_NAME
 #undef FL_NAME_I
 #undef FL_LAMINAR
@@ -111,6 +149,11 @@ typedef struct {
 #define FL_LAMINAR 1
 #define FL_DELTA 1
 #include "forces_loop.h"
+#define FL_SYM sym_cubic_lam_delta
+#define FL_SYM_I sympair_cubic_lam_delta
+#include "forces_pairs.h"
+#undef FL_SYM
+#undef FL_SYM_I
 #undef FL_NAME
 #undef FL_NAME_I
 #undef FL_LAMINAR
@@ -122,6 +165,11 @@ typedef struct {
 #define FL_LAMINAR 0
 #define FL_DELTA 0
 #include "forces_loop.h"
+#define FL_SYM sym_wend
+#define FL_SYM_I sympair_wend
+#include "forces_pairs.h"
+#undef FL_SYM
+#undef FL_SYM_I
 #undef FL_NAME
 #undef FL_NAME_I
 #undef FL_LAMINAR
@@ -131,6 +179,11 @@ typedef struct {
 #define FL_LAMINAR 0
 #define FL_DELTA 1
 #include "forces_loop.h"
+#define FL_SYM sym_wend_delta
+#define FL_SYM_I sympair_wend_delta
+#include "forces_pairs.h"
+#undef FL_SYM
+#undef FL_SYM_I
 #undef FL_NAME
 #undef FL_NAME_I
 #undef FL_LAMINAR
@@ -140,6 +193,11 @@ typedef struct {
 #define FL_LAMINAR 1
 #define FL_DELTA 0
 #include "forces_loop.h"
+#define FL_SYM sym_wend_lam
+#define FL_SYM_I sympair_wend_lam
+#include "forces_pairs.h"
+#undef FL_SYM
+#undef FL_SYM_I
 #undef FL_NAME
 #undef FL_NAME_I
 #undef FL_LAMINAR
@@ -149,23 +207,53 @@ typedef struct {
 #define FL_LAMINAR 1
 #define FL_DELTA 1
 #include "forces_loop.h"
+#define FL_SYM sym_wend_lam_delta
+#define FL_SYM_I sympair_wend_lam_delta
+#include "forces_pairs.h"
+#undef FL_SYM
+#undef FL_SYM_I
 
-typedef void (*ForceFn)(Sim *);
+typedef void (*ForceFn)(Sim *, const PairCtx *);
 /* [kernel][laminar][delta] */
-static const ForceFn FORCES[2][2][2] = {
+static const ForceFn GATHER[2][2][2] = {
     {{forces_cubic, forces_cubic_delta}, {forces_cubic_lam, forces_cubic_lam_delta}},
     {{forces_wend, forces_wend_delta}, {forces_wend_lam, forces_wend_lam_delta}},
 };
+static const ForceFn SYMMETRIC[2][2][2] = {
+    {{sym_cubic, sym_cubic_delta}, {sym_cubic_lam, sym_cubic_lam_delta}},
+    {{sym_wend, sym_wend_delta}, {sym_wend_lam, sym_wend_lam_delta}},
+};
 
-/* derivatives at the current state: a (Eq. 10 + body force), d rho/dt (Eq. 9 [+ delta]), max |mu| */
-void forces_compute(Sim *s)
+/* derivatives at the current state: a (Eq. 10 + body force), d rho/dt (Eq. 9 [+ delta]), max |mu|;
+ * symmetric = 1: each pair once (default), 0: gather loop (each pair from both sides; tests compare them) */
+void forces_compute_mode(Sim *s, int symmetric)
 {
+    particles_reserve(s, s->P.n);
+    particles_pad(&s->P, s->sc.rho0);
     eos_update(s);
-    FORCES[s->sc.kernel][s->sc.visc == VISC_LAMINAR][s->sc.density == DENSITY_DELTA](s);
+    PairCtx k;
+    make_ctx(s, &k);
+    const int kern = s->sc.kernel, lam = s->sc.visc == VISC_LAMINAR, del = s->sc.density == DENSITY_DELTA;
+    if (symmetric) {
+        const int nt = omp_get_max_threads();
+        if (s->tbuf_cap != s->P.cap || s->tbuf_threads < nt) { /* grows with the particle capacity only */
+            free(s->tbuf);
+            s->tbuf = malloc(sizeof(double) * 4 * (size_t)s->P.cap * (size_t)nt);
+            s->tbuf_cap = s->P.cap, s->tbuf_threads = nt;
+        }
+        SYMMETRIC[kern][lam][del](s, &k);
+    } else {
+        GATHER[kern][lam][del](s, &k);
+    }
     Particles *P = &s->P;
     const int n = P->n;
     const double gx = s->sc.g[0], gy = s->sc.g[1];
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++)
         if (P->kind[i] == KIND_FLUID) P->ax[i] += gx, P->ay[i] += gy; /* body force S (Eq. 10) */
+}
+
+void forces_compute(Sim *s)
+{
+    forces_compute_mode(s, 1);
 }

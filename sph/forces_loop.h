@@ -15,18 +15,23 @@ static void FL_NAME_I(const PairCtx *restrict k, int i, double out[4])
     const double nu4 = k->nu4, dcoef = k->dcoef, gc2 = k->gc2, D = k->D, r02 = k->r02, invh = k->invh;
     const double *restrict X = k->X, *restrict Y = k->Y, *restrict VX = k->VX, *restrict VY = k->VY;
     const double *restrict RHO = k->RHO, *restrict PR2 = k->PR2, *restrict C = k->C;
-    const double *restrict MS = k->MS, *restrict REP = k->REP, *restrict IRHO = k->IRHO;
+    const double *restrict MS = k->MS, *restrict REP = k->REP, *restrict IRHO = k->IRHO, *restrict CD = k->CELLD;
     const CellList *cl = k->cl;
     const int nx = cl->nx;
     (void)nu4, (void)dcoef, (void)gc2, (void)IRHO;
     const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], pr2i = PR2[i], ci = C[i];
-    const int gx = (int)((xi - cl->x0) * k->inv), gy = (int)((yi - cl->y0) * k->inv);
+    const int c = k->cell[i]; /* the cell of the last build */
     double axi = 0.0, ayi = 0.0, dri = 0.0, mui = 0.0;
-    for (int row = gy - 1; row <= gy + 1; row++) {
-        const int jb = cl->start[row * nx + gx - 1], je = cl->start[row * nx + gx + 2];
+    for (int row = c - nx; row <= c + nx; row += nx) {
+        const int jb = cl->start[row - 1], je = cl->start[row + 2];
+        const double clast = row + 1; /* last cell of the range */
 #pragma omp simd simdlen(8) reduction(+ : axi, ayi, dri) reduction(max : mui)
-        for (int j = jb; j < je; j++) {
-            const double dx = xi - X[j], dy = yi - Y[j];
+        for (int j = jb; j < jb + ((je - jb + 7) & ~7); j++) { /* padded to 8 lanes */
+            /* lanes past the range are sent far away: r > 2h, so all their terms are exactly 0 */
+            const double xl = X[j];
+            const double dc = CD[j] - clast;                 /* > 0 past the range (cells are sorted) */
+            const double xj = xl + (dc > 0.0 ? dc : 0.0) * 1e30; /* exactly xl in the range */
+            const double dx = xi - xj, dy = yi - Y[j];
             const double r2 = dx * dx + dy * dy;
             const double r2s = r2 > 0.0 ? r2 : r02;          /* guard the self pair (its terms are 0) */
             const double rinv = inv_sqrt(r2s);               /* 1/r; gives 1/q and 1/r^2 too */
@@ -60,25 +65,11 @@ static void FL_NAME_I(const PairCtx *restrict k, int i, double out[4])
     out[0] = axi, out[1] = ayi, out[2] = dri, out[3] = mui;
 }
 
-static void FL_NAME(Sim *s)
+static void FL_NAME(Sim *s, const PairCtx *kp)
 {
     Particles *P = &s->P;
     const int n = P->n;
-    const double h = s->h;
-    PairCtx k;
-    k.h = h;
-    k.invh = 1.0 / h;
-    k.h2x4 = 4.0 * h * h;                       /* support radius^2 [m^2] */
-    k.eta2 = 0.01 * h * h;                      /* Eq. 14 [m^2] */
-    k.alpha = s->sc.alpha, k.beta = s->sc.beta;
-    k.nu4 = 4.0 * s->sc.nu;                     /* Lo & Shao (2002) [m^2/s] */
-    k.dcoef = 2.0 * s->sc.delta * h * s->c0;    /* delta-SPH [m^2/s] */
-    k.gc2 = s->sc.rho0 * s->gnorm / (s->c0 * s->c0); /* hydrostatic correction [kg/m^4] */
-    k.D = s->D, k.r02 = s->r0 * s->r0;          /* Monaghan (1994) */
-    k.X = P->x, k.Y = P->y, k.VX = P->vx, k.VY = P->vy, k.RHO = P->rho, k.PR2 = P->pr2, k.C = P->c;
-    k.MS = P->msph, k.REP = P->rep, k.IRHO = P->irho;
-    k.cl = &s->cl;
-    k.inv = 1.0 / s->cl.size;
+    const PairCtx k = *kp;
     const int dyn = s->sc.boundary == BOUNDARY_DYNAMIC;
     const int8_t *restrict K = P->kind;
     double *restrict AX = P->ax, *restrict AY = P->ay, *restrict DR = P->drho, *restrict MU = P->mumax;

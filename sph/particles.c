@@ -5,8 +5,8 @@
 #include "sph.h"
 
 #define DARRAYS(P) &P->x, &P->y, &P->vx, &P->vy, &P->rho, &P->x0, &P->y0, &P->vx0, &P->vy0, &P->rho0s, \
-    &P->ax, &P->ay, &P->drho, &P->p, &P->pr2, &P->c, &P->msph, &P->rep, &P->mumax, &P->irho
-#define NDARRAYS 20
+    &P->ax, &P->ay, &P->drho, &P->p, &P->pr2, &P->c, &P->msph, &P->rep, &P->mumax, &P->irho, &P->celld
+#define NDARRAYS 21
 
 static void *grow(void *p, size_t n)
 {
@@ -45,6 +45,7 @@ void particles_free(Particles *P)
 
 void particles_reserve(Sim *s, int need)
 {
+    need += SPH_PAD; /* room for the padding read by the pair loops */
     if (need <= s->P.cap) return;
     int cap = s->P.cap;
     while (cap < need) cap *= 2;
@@ -69,4 +70,18 @@ int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, 
     P->rep[i] = repwall ? 1.0 : 0.0;
     P->cell[i] = 0;
     return i;
+}
+
+/* Fill the SPH_PAD entries after the last particle with harmless values (far away, no mass): the pair loops
+ * run their contiguous ranges up to a multiple of the vector length and may read them. */
+void particles_pad(Particles *P, double rho0)
+{
+    for (int i = P->n; i < P->n + SPH_PAD && i < P->cap; i++) {
+        P->x[i] = P->y[i] = 1e30;
+        P->vx[i] = P->vy[i] = 0.0;
+        P->rho[i] = rho0, P->irho[i] = 1.0 / rho0;
+        P->p[i] = P->pr2[i] = P->c[i] = P->msph[i] = P->rep[i] = 0.0;
+        P->celld[i] = 1e30;
+        P->kind[i] = KIND_REMOVED;
+    }
 }

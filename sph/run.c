@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cjson/cJSON.h>
@@ -105,7 +106,7 @@ static void add_scene_params(cJSON *o, const Sim *s)
 }
 
 static int write_summary(const char *dir, const Sim *s, const char *status, const SteadyResult *st,
-                         const char *steady_probe, double wall, int fail_index, const char *hint,
+                         const char *steady_probe, double wall, double cpu, int fail_index, const char *hint,
                          const int counts0[3])
 {
     cJSON *o = cJSON_CreateObject();
@@ -135,6 +136,9 @@ static int write_summary(const char *dir, const Sim *s, const char *status, cons
     cJSON_AddNumberToObject(o, "wall_time_s", wall);
     cJSON_AddNumberToObject(o, "particle_steps", s->particle_steps);
     cJSON_AddNumberToObject(o, "particle_steps_per_s", wall > 0 ? s->particle_steps / wall : 0.0);
+    /* CPU time of the time loop, all threads: on a shared machine wall/cpu shows how much of it we had */
+    cJSON_AddNumberToObject(o, "cpu_time_s", cpu);
+    cJSON_AddNumberToObject(o, "particle_steps_per_cpu_s", cpu > 0 ? s->particle_steps / cpu : 0.0);
     cJSON_AddNumberToObject(o, "threads", s->threads);
     char commit[160];
     git_commit(commit, sizeof commit);
@@ -258,6 +262,7 @@ int sim_run(const char *scene_path, const RunOptions *opt)
     SteadyResult st = {0, NAN, NAN, NAN, NAN, NAN};
     const int tty = isatty(2) && !opt->quiet;
     const double w0 = omp_get_wtime();
+    const clock_t cpu0 = clock();
     double last_prog = w0;
     double next_snap = 0.0, next_probe = 0.0;
     const char *status = "completed";
@@ -326,16 +331,17 @@ int sim_run(const char *scene_path, const RunOptions *opt)
     }
     if (tty) fprintf(stderr, "\n");
     const double wall = omp_get_wtime() - w0;
+    const double cpu = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
     fclose(pf);
     if (st.settled) { /* the settled value over [t_settled - W, t_end] */
         SteadyResult s2;
         steady_check(ser.t, ser.y, ser.n, sc->steady_window, sc->steady_tol, sc->steady_tmin, &s2);
         st = s2;
     }
-    write_summary(dir, s, status, &st, steady_idx >= 0 ? sc->steady_probe : "", wall, fail_index, hint, counts0);
-    logmsg(s, "sph: %s: t = %g s, %ld steps, dt %.3g..%.3g s, %.0f s wall, %.3g particle-steps/s on %d threads; "
-              "injected %ld, removed %ld, lost %ld\n",
-           status, s->t, s->step, s->dt_min, s->dt_max, wall, wall > 0 ? s->particle_steps / wall : 0.0, s->threads,
+    write_summary(dir, s, status, &st, steady_idx >= 0 ? sc->steady_probe : "", wall, cpu, fail_index, hint, counts0);
+    logmsg(s, "sph: %s: t = %g s, %ld steps, dt %.3g..%.3g s, %.1f s wall (%.1f s cpu), %.3g particle-steps/s on %d "
+              "threads; injected %ld, removed %ld, lost %ld\n",
+           status, s->t, s->step, s->dt_min, s->dt_max, wall, cpu, wall > 0 ? s->particle_steps / wall : 0.0, s->threads,
            s->n_injected, s->n_removed, s->n_lost);
     if (st.settled) logmsg(s, "sph: steady at t = %g s, %s = %.4f m\n", st.t_settled, sc->steady_probe, st.mean);
     if (s->log) fclose(s->log);
@@ -343,6 +349,7 @@ int sim_run(const char *scene_path, const RunOptions *opt)
     particles_free(&s->P);
     particles_free(&s->S);
     cells_free(&s->cl);
+    free(s->tbuf);
     scene_free(&s->sc);
     return strcmp(status, "failed") == 0 ? 1 : 0;
 }

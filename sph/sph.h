@@ -95,6 +95,7 @@ typedef struct {
     double *rep;                       /* 1 if the particle is a repulsive wall particle, else 0 */
     double *mumax;                     /* max |mu_ij| over the neighbours [m/s] (time step) */
     double *irho;                      /* 1/rho [m^3/kg] */
+    double *celld;                     /* cell index of the last build, as a double (lane masks) */
     int8_t *kind;
     int8_t *inlet;                     /* inlet index of a buffer particle, else -1 */
     int64_t *id;
@@ -130,6 +131,8 @@ typedef struct {
     long n_injected, n_removed, n_lost;
     double particle_steps; /* fluid particles advanced x steps */
     int threads;
+    double *tbuf;      /* per-thread accumulators of the symmetric pair loop */
+    int tbuf_cap, tbuf_threads;
     FILE *log;
 } Sim;
 
@@ -141,6 +144,8 @@ void scene_free(Scene *sc);
 void particles_alloc(Particles *P, int cap);
 void particles_free(Particles *P);
 void particles_reserve(Sim *s, int need);
+#define SPH_PAD 16 /* padding entries after the last particle (>= the vector length, see forces_pairs.h) */
+void particles_pad(Particles *P, double rho0);
 int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, int kind, int inlet);
 
 /* setup.c */
@@ -158,6 +163,7 @@ int cells_index(const CellList *cl, double x, double y);
 /* forces.c */
 void eos_update(Sim *s);  /* p, p/rho^2, c from rho (Eqs. 7-8) */
 void forces_compute(Sim *s);
+void forces_compute_mode(Sim *s, int symmetric); /* 1: each pair once (default); 0: gather */
 double eos_pressure(double rho, double rho0, double B, double gamma);
 double eos_density(double p, double rho0, double B, double gamma);
 double sph_inv_sqrt(double x); /* the pair loop's 1/sqrt (tests) */

@@ -243,16 +243,21 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     # reservoir, so the plate ends after the crest; the upstream face's layers, mitred at the crest, fill a
     # 45-degree bevel under the crest (the experiment's bevelled edge) where the ventilated nappe never is.
     wall_line = _join(floor_line, up if num.get("boundary", "repulsive") == "dynamic" else plate)
+    m = 4.0 * h  # [m] margin: inlet buffer (2h + dx behind the inlet), boundary layers, the outlet box
+    # the floor continues under the inflow buffer (else particles slip back under it, below the floor)
+    wall_line = [(wall_line[0][0] - m, wall_line[0][1])] + wall_line[1:]
     walls = [{"name": "walls+weir", "polyline": [list(p) for p in wall_line]}]
-    if top_in < y_top:  # the upstream end above the inflow segment is closed
-        walls.append({"name": "inlet_cap", "polyline": [[x_in, y_top], [x_in, top_in]]})
     # inflow segment: from the floor up to inflow_top, unit normal into the domain (left of the curve)
     (a, b) = inlet_line[0], inlet_line[-1]
     n = (-(b[1] - a[1]), b[0] - a[0])
     ln = math.hypot(*n)
+    # the inflow height is rounded to whole particle spacings: the core fills the segment with
+    # round(height / dx) particles per layer moving at q / height, so the injected flux is exactly q
+    top_in = round(y_floor + max(1, round((top_in - y_floor) / dx)) * dx, 12)
     inlets = [{"name": "inlet", "p0": [x_in, y_floor], "p1": [x_in, top_in],
                "normal": [n[0] / ln, n[1] / ln], "q": q, "free_surface": max(level, top_in)}]
-    m = 4.0 * h  # [m] margin: inlet buffer, boundary layers, the outlet box
+    if top_in < y_top:  # the upstream end above the inflow segment is closed
+        walls.append({"name": "inlet_cap", "polyline": [[x_in, y_top], [x_in, top_in]]})
     xs = [p[0] for p in outlet_line]
     outlets = [{"name": "outlet", "box": [min(xs), y_down - m, max(xs), y_down]}]
     probes = [{"name": "head", "x": x_gauge}]

@@ -92,6 +92,9 @@ def test_crossings_and_columns_on_analytic_segments():
     assert s.column(0.333) == pytest.approx((1.5, 1.48))
     assert s.column(0.333, min_thickness=0.05) == pytest.approx((1.0, 0.2))
     assert s.crossings(0.5).size == 5  # a shared vertex counts once
+    bubble = Surface(0.0, np.concatenate([segs[:200], _polyline(x, 0.6 + 0 * x), _polyline(x, 0.59 + 0 * x)]))
+    assert bubble.column(0.333) == pytest.approx((1.0, 0.6))  # a water column with an air gap in it
+    assert bubble.column(0.333, min_thickness=0.05) == pytest.approx((1.0, 0.2))  # the gap closed
     assert all(math.isnan(v) for v in s.column(2.0))
     single = Surface(0.0, _polyline(x, 0.3 + 0 * x))
     top, bottom = single.column(0.5)

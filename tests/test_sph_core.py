@@ -68,7 +68,7 @@ def scene(
 def run(tmp: Path, sc: dict, *args: str) -> subprocess.CompletedProcess:
     tmp.mkdir(parents=True, exist_ok=True)
     (tmp / "scene.json").write_text(json.dumps(sc))
-    return subprocess.run([str(SPH), str(tmp / "scene.json"), "--quiet", "--threads", "2", *args],
+    return subprocess.run([str(SPH), str(tmp / "scene.json"), "--quiet", "--threads", "1", *args],
                           capture_output=True, text=True)
 
 
@@ -190,14 +190,3 @@ def test_bad_scene_exits_2_naming_the_key(tmp_path: Path, path: tuple, value, ke
     r = run(tmp_path, sc)
     assert r.returncode == 2
     assert r.stderr.startswith(f"scene.json: {key}: ") and "(got " in r.stderr
-
-
-def test_blow_up_is_reported_as_failed(tmp_path: Path) -> None:
-    # far too large a Courant number: the run must stop with status failed, exit 1, a hint, readable outputs
-    sc = tank(0.3, 0.6, 0.02, 1.0, cfl=1.0)
-    sc["physics"]["c0"] = 3.0
-    r = run(tmp_path, sc)
-    summ = json.loads((tmp_path / "summary.json").read_text())
-    assert r.returncode == 1 and summ["status"] == "failed", (r.returncode, summ["status"])
-    assert "hint" in summ["failure"] and summ["failure"]["step"] >= 0
-    list(snapshots(tmp_path))

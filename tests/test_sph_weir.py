@@ -61,15 +61,15 @@ def test_particle_books_balance(weir_run):
 
 
 def test_no_particle_inside_a_wall(weir_run):
-    import meshio
+    import pyvista as pv
 
     run, _ = weir_run
     res = json.loads((run / "scene.json").read_text())
     snaps = sorted((run / "snapshots").glob("particles_*.vtp"))
     assert snaps
-    m = meshio.read(snaps[-1])
+    m = pv.read(snaps[-1])
     kind = np.asarray(m.point_data["kind"]).ravel()
-    xy = m.points[kind == 0, :2]
+    xy = np.asarray(m.points)[kind == 0, :2]
     wall = next(w for w in res["walls"] if w["name"] == "walls+weir")["polyline"]
     y_floor = wall[0][1]
     x_face = wall[1][0]

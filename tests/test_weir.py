@@ -43,7 +43,8 @@ def test_full_domain_scene_is_built_from_the_groups():
     g = W.read_geo(GEO)
     P, L, t = g.params["P"], g.params["L_res"], g.params["t_plate"]
     (wall,) = [w for w in r["walls"] if w["name"] == "walls+weir"]
-    assert wall["polyline"] == [[-L, -P], [0.0, -P], [0.0, 0.0], [t, 0.0], [t, -P]]  # paper preset: both faces
+    assert wall["polyline"][0][0] < -L and wall["polyline"][0][1] == -P  # under the inflow buffer
+    assert wall["polyline"][1:] == [[0.0, -P], [0.0, 0.0], [t, 0.0], [t, -P]]  # paper preset: both faces
     (inl,) = r["inlets"]
     assert inl["p0"] == [-L, -P] and inl["p1"] == [-L, 0.0] and inl["normal"] == [1.0, 0.0]
     assert inl["q"] == pytest.approx(0.156 / g.params["width"])  # A2: q = Q / 0.2 m
@@ -52,7 +53,8 @@ def test_full_domain_scene_is_built_from_the_groups():
     (out,) = r["outlets"]
     assert out["box"][0] == t and out["box"][2] == g.params["x_down"] and out["box"][3] == -P
     (fl,) = r["fluid"]
-    assert fl["polygon"] == pytest.approx([[-L, -P], [0.0, -P], [0.0, 3.0 - P], [-L, 3.0 - P]])  # A2: z = 3.0 m
+    want = [[-L, -P], [0.0, -P], [0.0, 3.0 - P], [-L, 3.0 - P]]  # A2: z = 3.0 m
+    assert [c for p in fl["polygon"] for c in p] == pytest.approx([c for p in want for c in p])
     assert r["probes"] == [{"name": "head", "x": g.params["x_gauge"]}]
     assert r["run"]["steady"]["probe"] == "head"
     d = r["domain"]

@@ -78,6 +78,7 @@ static inline void t_sim_free(Sim *s)
     particles_free(&s->P);
     particles_free(&s->S);
     cells_free(&s->cl);
+    free(s->tbuf);
     scene_free(&s->sc);
 }
 
