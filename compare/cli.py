@@ -1,9 +1,9 @@
-"""`python -m compare RUN [RUN ...] [-o DIR] [--window T0 T1]`: the report of one or more runs."""
+"""`python -m compare RUN [RUN ...] [-o DIR] [--window T0 T1]`: the report of one or more runs;
+`python -m compare sweep ...` hands over to compare/sweep.py."""
 from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from .analysis import MAX_FRAMES, analyse
 from .readers import RunError, read_run
@@ -30,11 +30,15 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["sweep"]:  # `python -m compare sweep ...`: the speed-accuracy ladder (compare/sweep.py)
+        try:
+            from .sweep import main as sweep_main
+        except ImportError:
+            print("compare: sweep: compare/sweep.py is not there yet; give run directories", file=sys.stderr)
+            return 2
+        return sweep_main(argv[1:])
     args = _parser().parse_args(argv)
-    if args.runs == ["sweep"] and not Path("sweep").exists():
-        print("compare: the sweep report (python -m compare sweep) is not built yet; "
-              "give run directories", file=sys.stderr)
-        return 2
     if args.max_frames < 1:
         print(f"compare: --max-frames: must be >= 1 (got {args.max_frames})", file=sys.stderr)
         return 2

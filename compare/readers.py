@@ -33,7 +33,7 @@ class Run:
 
     path: Path
     solver: Solver
-    name: str
+    name: str  # the run directory's name
     summary: dict
     Q: float | None  # discharge over the flume [m^3/s] (a 2D run carries q = Q / FLUME_WIDTH)
     resolution: float  # SPH particle spacing dx or OpenFOAM base cell size [m]
@@ -252,7 +252,7 @@ def _read_sph(path: Path) -> Run:
     # weir height: the crest (y = 0) above the lowest wall point (the reservoir floor)
     ys = [pt[1] for w in scene.get("walls", []) for pt in w.get("polyline", [])]
     P = -min(ys) if ys and min(ys) < 0 and scene.get("inlets") else None
-    return Run(path, "sph", str(scene.get("name", path.name)), summary, None if Q is None else float(Q), dx,
+    return Run(path, "sph", path.resolve().name, summary, None if Q is None else float(Q), dx,
                h_over_dx, t, y, _steady(summary, path / "summary.json"), times, files, P=P)
 
 
@@ -268,6 +268,6 @@ def _read_foam(path: Path) -> Run:
         raise RunError(f"{path / 'summary.json'}: cell: missing")
     Q = summary.get("Q")
     P = summary.get("parameters", {}).get("P") if isinstance(summary.get("parameters"), dict) else None
-    return Run(path, "openfoam", str(summary.get("name", path.name)), summary,
+    return Run(path, "openfoam", path.resolve().name, summary,
                None if Q is None else float(Q), float(cell), None, t, y,
                _steady(summary, path / "summary.json"), times, P=None if P is None else float(P))

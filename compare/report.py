@@ -57,7 +57,7 @@ def _groups(analyses: list[Analysis]) -> list[tuple[float | None, list[Analysis]
 
 
 def _win(a: Analysis) -> str:
-    return f"{a.window[0]:g}-{a.window[1]:g} s"
+    return f"{a.window[0]:.4g}-{a.window[1]:.4g} s"
 
 
 def _fig_profiles(analyses: list[Analysis], norm: str, path: Path) -> str | None:
@@ -240,7 +240,7 @@ def _tables(scores: list[RunScores], pairs: list[dict]) -> list[tuple[str, list[
     for s in scores:
         refs = "; ".join(f"{r['name']}: {r['head']:.4f} ({100 * r['rel_error']:+.2f} %)" for r in s.head_refs)
         heads.append([s.run, s.solver, f"{s.resolution:g}", _f(s.Q * 1000 if s.Q else None, "g"),
-                      f"{s.window[0]:g}-{s.window[1]:g} ({s.window_source})", str(s.n_frames),
+                      f"{s.window[0]:.4g}-{s.window[1]:.4g} ({s.window_source})", str(s.n_frames),
                       f"{_f(s.head)} ({_f(s.head_std)})", _f(s.head_surface), refs])
     nap_hdr = ["run", "upper vs Eq. 1: RMS / max / bias [y/h]", "lower vs Eq. 2: RMS / max / bias [y/h]",
                "coverage upper / lower", "by measured h: upper / lower RMS", "lower apex (x/h, y/h)",

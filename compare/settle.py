@@ -39,8 +39,9 @@ def settle(t: np.ndarray, y: np.ndarray, window: float, tol: float, t_min: float
         raise ValueError(f"settle: t and y differ in shape ({t.shape} vs {y.shape})")
     ok = np.isfinite(t) & np.isfinite(y)
     t, y = t[ok], y[ok]
-    if t.size > 1 and np.any(np.diff(t) < 0):
-        raise ValueError("settle: sample times must be non-decreasing")
+    if t.size > 1 and np.any(np.diff(t) < 0):  # e.g. a restarted run's records: take the samples in time order
+        order = np.argsort(t, kind="stable")
+        t, y = t[order], y[order]
     if t.size == 0:
         return Steady(False, None, None, None, None)
     # prefix sums for O(n) window means

@@ -78,6 +78,8 @@ _SPEC: list[tuple[str, str, str, str]] = [
     ("", "y_top", "m", "top of the domain above the crest"),
     ("", "x_gauge", "m", "head-gauge station"),
     ("", "width", "m", "flume width = slab thickness"),
+    ("", "y_vent_top", "m", "top of the vent (the experiment's air pipe) on the plate's downstream face"),
+    ("", "y_vent_bottom", "m", "bottom of the vent (= y_vent_top: no vent)"),
     ("Mesh (meshes/weir.geo, dim3 = 1)", "lc", "m", "cell size in the band above the crest (free surface, nappe)"),
     ("", "lc_far", "m", "largest cell, far from the surface and the jet"),
     ("", "lc_plate", "m", "width of the cells beside the plate"),
@@ -106,6 +108,8 @@ zMid        #eval{ 0.5*$width };       // mid-plane of the slab [m]
 gaugeBottom #eval{ -0.5*$P };          // lower end of the gauge column, always under water [m]
 gaugeTop    #eval{ $y_top - 1e-6 };    // upper end of the gauge column [m]
 gNeg        #eval{ -$g };              // [m/s^2]
+ventX0      #eval{ 0.5*$t_plate };     // a box around the plate's downstream face, x = t_plate [m]
+ventX1      #eval{ 1.5*$t_plate };
 """
 
 
@@ -124,6 +128,8 @@ class Parameters:
     y_top: float = 0.9
     x_gauge: float = -1.5
     width: float = 0.2
+    y_vent_top: float = -0.1
+    y_vent_bottom: float = -0.5
     lc: float = 0.04
     lc_far: float = 0.16
     lc_plate: float = 0.02
@@ -173,6 +179,8 @@ class Parameters:
             bad("z", f"initial depth above the top of the domain (P + y_top = {self.P + self.y_top})")
         if self.z <= self.P / 2:
             bad("z", f"must keep the gauge column bottom (-P/2) and the inlet wet (> P/2 = {self.P / 2})")
+        if not self.y_down < self.y_vent_bottom <= self.y_vent_top < 0:
+            bad("y_vent_bottom", f"need y_down < y_vent_bottom <= y_vent_top < 0 (y_vent_top = {self.y_vent_top})")
         if self.lc_far < self.lc:
             bad("lc_far", f"must be >= lc = {self.lc}")
         if self.lc > self.y_top / 4:
@@ -346,15 +354,18 @@ def _series(run_dir: Path, name: str) -> np.ndarray:
 
 def read_fluxes(run_dir: Path) -> dict[str, np.ndarray]:
     """Water fluxes [m^3/s] by time step: 't', 'inflow' (into the domain at the inlet), 'outflow' (out
-    through the outlet and the atmosphere), and 'volume' [m^3] of water in the domain."""
+    through the outlet, the atmosphere and the vent), and 'volume' [m^3] of water in the domain."""
     inl = _series(run_dir, "inletFlux")
     out = _series(run_dir, "outletFlux")
     atm = _series(run_dir, "atmosphereFlux")
+    vent = _series(run_dir, "ventFlux")
     vol = _series(run_dir, "waterVolume")
     if min(len(inl), len(out), len(atm), len(vol)) == 0:
         return {"t": np.zeros(0), "inflow": np.zeros(0), "outflow": np.zeros(0), "volume": np.zeros(0)}
     t = inl[:, 0]
     o = np.interp(t, out[:, 0], out[:, 2]) + np.interp(t, atm[:, 0], atm[:, 2])
+    if len(vent):
+        o = o + np.interp(t, vent[:, 0], vent[:, 2])
     return {"t": t, "inflow": -inl[:, 2], "outflow": o, "volume": np.interp(t, vol[:, 0], vol[:, 1])}
 
 

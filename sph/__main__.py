@@ -116,7 +116,7 @@ def prepare(scene_path: Path, out: Path | None, overrides: list[str], until_stea
 
 
 def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: list[str] | None = None,
-            scene_path: Path | str = "<scene>") -> int:
+            scene_path: Path | str = "<scene>", silent: bool = False) -> int:
     """Create RUN, write scene.json and run the core in it. Returns the core's exit status. A run directory
     the core could not start in is removed again."""
     if not CORE.is_file():
@@ -131,7 +131,8 @@ def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: 
         _scene.write_json(res, run / "scene.json")
         cmd = [str(CORE), str(run / "scene.json"), "--threads", str(threads)] + (["--quiet"] if quiet else [])
         cmd += extra or []
-        rc = subprocess.run(cmd).returncode
+        out = subprocess.DEVNULL if silent else None  # silent: the core's own lines go to RUN/log.txt only
+        rc = subprocess.run(cmd, stdout=out, stderr=out).returncode
     except BaseException:
         shutil.rmtree(run, ignore_errors=True)
         raise
@@ -271,7 +272,8 @@ def _bench(a: argparse.Namespace) -> int:
                 ov = [f"numerics.dx={dx!r}"] + ([f'numerics.preset="{a.preset}"'] if a.preset else [])
                 res, _ = prepare(BENCH_SCENE, None, ov)
                 run = Path(tmp) / f"dx{_fmt(dx)}-t{th}"
-                rc = execute(res, run, th, quiet=True, extra=["--max-steps", str(a.steps)], scene_path=BENCH_SCENE)
+                rc = execute(res, run, th, quiet=True, extra=["--max-steps", str(a.steps)], scene_path=BENCH_SCENE,
+                             silent=True)
                 summ = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
                 if rc != 0 and not summ:
                     print(f"sph bench: the core failed at dx = {dx} on {th} threads (exit {rc})", file=sys.stderr)

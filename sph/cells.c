@@ -31,11 +31,6 @@ int cells_index(const CellList *cl, double x, double y)
     return (int)fy * cl->nx + (int)fx;
 }
 
-#define PERMUTE(field)                                                                                            \
-    do {                                                                                                          \
-        _Pragma("omp parallel for schedule(static)") for (int k = 0; k < n; k++) S->field[perm[k]] = P->field[k]; \
-    } while (0)
-
 int cells_rebuild(Sim *s)
 {
     Particles *P = &s->P, *S = &s->S;
@@ -61,11 +56,15 @@ int cells_rebuild(Sim *s)
     int *perm = S->cell; /* scratch */
     int tail = acc;
     for (int i = 0; i < n; i++) perm[i] = P->cell[i] >= 0 ? cl->count[P->cell[i]]++ : tail++;
-    PERMUTE(x); PERMUTE(y); PERMUTE(vx); PERMUTE(vy); PERMUTE(rho);
-    PERMUTE(msph); PERMUTE(rep); PERMUTE(kind); PERMUTE(inlet); PERMUTE(id);
-    /* the derivative arrays are recomputed after every rebuild; the symplectic scheme keeps its
-     * accelerations from the previous step, so they travel too */
-    PERMUTE(ax); PERMUTE(ay); PERMUTE(drho);
+    /* one parallel loop moves every array (few barriers: they are costly on a shared machine); the
+     * derivatives travel too, for the symplectic scheme that reuses the accelerations of the last step */
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < n; k++) {
+        const int d = perm[k];
+        S->x[d] = P->x[k], S->y[d] = P->y[k], S->vx[d] = P->vx[k], S->vy[d] = P->vy[k], S->rho[d] = P->rho[k];
+        S->msph[d] = P->msph[k], S->rep[d] = P->rep[k], S->kind[d] = P->kind[k], S->inlet[d] = P->inlet[k];
+        S->id[d] = P->id[k], S->ax[d] = P->ax[k], S->ay[d] = P->ay[k], S->drho[d] = P->drho[k];
+    }
     /* swap every array except the scratch cell index */
     int *keep = P->cell;
     Particles tmp = *P;

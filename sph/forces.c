@@ -27,14 +27,13 @@ double eos_density(double p, double rho0, double B, double gamma)
     return rho0 * pow(1.0 + p / B, 1.0 / gamma);
 }
 
-void eos_update(Sim *s)
+/* p, p/rho^2, 1/rho and c of the particles [i0, i1) */
+static void eos_range(Sim *s, int i0, int i1)
 {
     Particles *P = &s->P;
-    const int n = P->n;
     const double rho0 = s->sc.rho0, B = s->B, c0 = s->c0, gam = s->sc.gamma;
     const int seven = gam == 7.0;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++) {
+    for (int i = i0; i < i1; i++) {
         const double r = P->rho[i], x = r / rho0;
         double xg;
         if (seven) {
@@ -49,6 +48,16 @@ void eos_update(Sim *s)
         P->irho[i] = ir;
         P->pr2[i] = p * ir * ir;
         P->c[i] = c0 * sqrt(xg / x);           /* c = c0 (rho/rho0)^((gamma-1)/2), from dp/drho */
+    }
+}
+
+void eos_update(Sim *s)
+{
+    const int n = s->P.n;
+#pragma omp parallel
+    {
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+        eos_range(s, (int)((long)n * t / nt), (int)((long)n * (t + 1) / nt));
     }
 }
 
@@ -230,7 +239,6 @@ void forces_compute_mode(Sim *s, int symmetric)
 {
     particles_reserve(s, s->P.n);
     particles_pad(&s->P, s->sc.rho0);
-    eos_update(s);
     PairCtx k;
     make_ctx(s, &k);
     const int kern = s->sc.kernel, lam = s->sc.visc == VISC_LAMINAR, del = s->sc.density == DENSITY_DELTA;
@@ -241,16 +249,17 @@ void forces_compute_mode(Sim *s, int symmetric)
             s->tbuf = malloc(sizeof(double) * 4 * (size_t)s->P.cap * (size_t)nt);
             s->tbuf_cap = s->P.cap, s->tbuf_threads = nt;
         }
-        SYMMETRIC[kern][lam][del](s, &k);
+        SYMMETRIC[kern][lam][del](s, &k); /* EOS, pairs, sums and body force in one parallel region */
     } else {
+        eos_update(s);
         GATHER[kern][lam][del](s, &k);
-    }
-    Particles *P = &s->P;
-    const int n = P->n;
-    const double gx = s->sc.g[0], gy = s->sc.g[1];
+        Particles *P = &s->P;
+        const int n = P->n;
+        const double gx = s->sc.g[0], gy = s->sc.g[1];
 #pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++)
-        if (P->kind[i] == KIND_FLUID) P->ax[i] += gx, P->ay[i] += gy; /* body force S (Eq. 10) */
+        for (int i = 0; i < n; i++)
+            if (P->kind[i] == KIND_FLUID) P->ax[i] += gx, P->ay[i] += gy; /* body force S (Eq. 10) */
+    }
 }
 
 void forces_compute(Sim *s)

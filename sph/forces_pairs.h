@@ -89,14 +89,17 @@ static void FL_SYM(Sim *s, const PairCtx *k)
     double *restrict AX = P->ax, *restrict AY = P->ay, *restrict DR = P->drho, *restrict MU = P->mumax;
     const int8_t *restrict K = P->kind;
     double *buf = s->tbuf;
+    const double gx = s->sc.g[0], gy = s->sc.g[1];
 #pragma omp parallel
     {
         const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+        eos_range(s, (int)((long)n * t / nt), (int)((long)n * (t + 1) / nt)); /* Eqs. 7-8 */
         double *TAX = buf + (size_t)(4 * t) * (size_t)cap, *TAY = TAX + cap, *TDR = TAY + cap, *TMU = TDR + cap;
         memset(TAX, 0, sizeof(double) * (size_t)n);
         memset(TAY, 0, sizeof(double) * (size_t)n);
         memset(TDR, 0, sizeof(double) * (size_t)n);
         memset(TMU, 0, sizeof(double) * (size_t)n);
+#pragma omp barrier
 #pragma omp for schedule(static)
         for (int i = 0; i < n; i++) FL_SYM_I(k, i, TAX, TAY, TDR, TMU);
 #pragma omp for schedule(static)
@@ -109,7 +112,10 @@ static void FL_SYM(Sim *s, const PairCtx *k)
             }
             const int ki = K[i];
             const int need = ki == KIND_FLUID || (dyn && ki == KIND_BOUNDARY);
-            AX[i] = need ? ax : 0.0, AY[i] = need ? ay : 0.0, DR[i] = need ? dr : 0.0, MU[i] = need ? mu : 0.0;
+            const int fl = ki == KIND_FLUID;
+            AX[i] = need ? ax + (fl ? gx : 0.0) : 0.0;   /* + body force S (Eq. 10) */
+            AY[i] = need ? ay + (fl ? gy : 0.0) : 0.0;
+            DR[i] = need ? dr : 0.0, MU[i] = need ? mu : 0.0;
         }
     }
 }

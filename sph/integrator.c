@@ -34,19 +34,9 @@ double sim_timestep(Sim *s)
     return dt;
 }
 
-static void save_state(Particles *P)
-{
-    const int n = P->n;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++) {
-        P->x0[i] = P->x[i], P->y0[i] = P->y[i];
-        P->vx0[i] = P->vx[i], P->vy0[i] = P->vy[i];
-        P->rho0s[i] = P->rho[i];
-    }
-}
-
-/* state = saved + f * derivative (velocity from vel_of: the current velocity); returns 1 if non-finite */
-static int advance(Sim *s, double f)
+/* state = saved + f * derivative, x from the current velocity; save = 1 first saves the state (the start
+ * of the step) in the same pass; returns 1 if a state became non-finite */
+static int advance(Sim *s, double f, int save)
 {
     Particles *P = &s->P;
     const int n = P->n;
@@ -55,6 +45,11 @@ static int advance(Sim *s, double f)
 #pragma omp parallel for schedule(static) reduction(| : bad)
     for (int i = 0; i < n; i++) {
         const int k = P->kind[i];
+        if (save) {
+            P->x0[i] = P->x[i], P->y0[i] = P->y[i];
+            P->vx0[i] = P->vx[i], P->vy0[i] = P->vy[i];
+            P->rho0s[i] = P->rho[i];
+        }
         if (k == KIND_FLUID) {
             const double vx = P->vx[i], vy = P->vy[i];
             P->x[i] = P->x0[i] + f * vx;         /* Eq. 11 */
@@ -89,14 +84,13 @@ static int step_rk2(Sim *s)
     Particles *P = &s->P;
     forces_compute(s);             /* derivatives at t_n */
     const double dt = sim_timestep(s);
-    save_state(P);
     /* half step: x = x_n + dt/2 v_n, v = v_n + dt/2 a_n, rho = rho_n + dt/2 D_n. advance() reads the current
      * velocity for x, which is still v_n here: update x from x0 with v_n first (advance does x then v). */
-    int bad = advance(s, 0.5 * dt);
+    int bad = advance(s, 0.5 * dt, 1);
     if (bad) return first_bad(P) + 1;
     forces_compute(s);             /* derivatives at t_n + dt/2 */
     /* full step from t_n with the midpoint derivatives; x uses the midpoint velocity (current vx, vy) */
-    bad = advance(s, dt);
+    bad = advance(s, dt, 0);
     if (bad) return first_bad(P) + 1;
     s->dt = dt;
     return 0;
@@ -113,6 +107,7 @@ static int step_symplectic(Sim *s)
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         P->vx0[i] = P->vx[i], P->vy0[i] = P->vy[i], P->rho0s[i] = P->rho[i];
+        P->x0[i] = P->x[i], P->y0[i] = P->y[i]; /* for the wall-crossing check */
         if (P->kind[i] == KIND_FLUID) {
             P->vx[i] += 0.5 * dtp * P->ax[i];
             P->vy[i] += 0.5 * dtp * P->ay[i];
@@ -161,6 +156,7 @@ int sim_step(Sim *s)
     s->particle_steps += nf;
     if (s->step == 1 || s->dt < s->dt_min) s->dt_min = s->dt;
     if (s->dt > s->dt_max) s->dt_max = s->dt;
+    walls_check(s);
     openbc_apply(s);
     return 0;
 }

@@ -129,6 +129,7 @@ static int write_summary(const char *dir, const Sim *s, const char *status, cons
     cJSON_AddNumberToObject(pc, "injected", (double)s->n_injected);
     cJSON_AddNumberToObject(pc, "removed", (double)s->n_removed);
     cJSON_AddNumberToObject(pc, "lost", (double)s->n_lost);
+    cJSON_AddNumberToObject(pc, "crossed_wall", (double)s->n_crossed);
     cJSON_AddNumberToObject(o, "steps", (double)s->step);
     cJSON_AddNumberToObject(o, "t", s->t);
     cJSON_AddNumberToObject(o, "dt_min", s->dt_min);
@@ -350,6 +351,7 @@ int sim_run(const char *scene_path, const RunOptions *opt)
     particles_free(&s->S);
     cells_free(&s->cl);
     free(s->tbuf);
+    walls_free(s);
     scene_free(&s->sc);
     return strcmp(status, "failed") == 0 ? 1 : 0;
 }

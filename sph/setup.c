@@ -190,5 +190,6 @@ int sim_setup(Sim *s, char *err, int errlen)
     }
     double size = 2.0 * s->h * 1.05;
     cells_init(&s->cl, bx0 - size, by0 - size, bx1 + size, by1 + size, size);
+    walls_index(s);
     return 0;
 }

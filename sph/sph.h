@@ -129,6 +129,10 @@ typedef struct {
     long step;
     int64_t next_id;
     long n_injected, n_removed, n_lost;
+    long n_crossed;    /* fluid particles that crossed a wall polyline (removed, also in n_lost) */
+    double *seg;       /* wall segments x0,y0,x1,y1 [m] */
+    int *segw, nseg;   /* wall index of each segment */
+    int *segstart, *seglist; /* CSR: the segments near each cell */
     double particle_steps; /* fluid particles advanced x steps */
     int threads;
     double *tbuf;      /* per-thread accumulators of the symmetric pair loop */
@@ -171,6 +175,11 @@ double sph_inv_sqrt(double x); /* the pair loop's 1/sqrt (tests) */
 /* integrator.c */
 int sim_step(Sim *s); /* one time step; returns 0 or the index of a non-finite particle + 1 */
 double sim_timestep(Sim *s);
+
+/* walls.c: wall-crossing detection */
+void walls_index(Sim *s);
+int walls_check(Sim *s);
+void walls_free(Sim *s);
 
 /* openbc.c */
 void openbc_apply(Sim *s); /* inlet conversion/creation, outlet and domain removal */

@@ -61,8 +61,11 @@ def test_errors_name_the_missing_file_and_write_nothing(runs, tmp_path, capsys):
     assert main([str(runs[0]), "-o", str(out), "--window", "20", "30"]) == 1
     assert "no frame in the window 20..30 s" in capsys.readouterr().err
     assert not out.exists()
-    assert main(["sweep"]) == 2
-    assert "not built yet" in capsys.readouterr().err
+    try:
+        import compare.sweep  # noqa: F401
+    except ImportError:
+        assert main(["sweep"]) == 2
+        assert "compare/sweep.py is not there yet" in capsys.readouterr().err
 
 
 def test_help_and_subprocess(runs, tmp_path):

@@ -47,8 +47,6 @@ def test_bad_arguments_fail_loudly():
     t = np.arange(0, 10, 0.1)
     with pytest.raises(ValueError, match="window and tol"):
         settle(t, t, 0.0, 0.1)
-    with pytest.raises(ValueError, match="non-decreasing"):
-        settle(t[::-1], t, 1.0, 0.1)
     with pytest.raises(ValueError, match="shape"):
         settle(t, t[:-1], 1.0, 0.1)
 
@@ -56,3 +54,10 @@ def test_bad_arguments_fail_loudly():
 def test_as_dict():
     d = Steady(True, 8.0, (6.0, 20.0), 0.5, 0.0).as_dict()
     assert d == {"settled": True, "t_settled": 8.0, "window": [6.0, 20.0], "mean": 0.5, "std": 0.0}
+
+
+def test_samples_out_of_order_are_taken_in_time_order():
+    t = np.round(np.arange(0, 20, 0.01), 10)
+    y = 0.5 - 0.3 * np.exp(-t)
+    perm = np.random.default_rng(0).permutation(t.size)
+    assert settle(t[perm], y[perm], 1.0, 1e-3) == settle(t, y, 1.0, 1e-3)

@@ -48,7 +48,7 @@ def test_template_parameters_file_is_the_writer_output():
 
 def test_every_parameter_reaches_the_dictionaries(tmp_path):
     p = Parameters(Q=0.111, z=3.1, U0=0.21, P=2.7, L_res=4.0, x_down=1.5, y_down=-1.7, y_top=0.85, x_gauge=-1.4,
-                   width=0.2, lc=0.05, lc_far=0.15, lc_plate=0.02, rho_water=998.0, nu_water=1.1e-6,
+                   width=0.2, y_vent_top=-0.12, y_vent_bottom=-0.45, lc=0.05, lc_far=0.15, lc_plate=0.02, rho_water=998.0, nu_water=1.1e-6,
                    rho_air=1.1, nu_air=1.6e-5, sigma=0.072, g=9.80, endTime=12.5, writeInterval=2.5,
                    probeInterval=0.04, maxCo=0.8, maxAlphaCo=0.7, maxDeltaT=0.005, nProcs=3)
     case = prepare(tmp_path / "case", p)
@@ -82,6 +82,10 @@ def test_every_parameter_reaches_the_dictionaries(tmp_path):
         [-5.0, -3.7, -1, 0, 3.1 - 2.7, 1])
     u0 = re.findall(r"volVectorFieldValue\s+U\s*\(([^)]*)\)", sf)
     assert [float(v) for v in u0[-1].split()] == pytest.approx([0.21, 0, 0])
+    ts = _expand(case, "system/topoSetDict")
+    vbox = re.search(r"box\s*\(([^)]*)\)\s*\(([^)]*)\)", ts)
+    assert [float(b) for b in (vbox.group(1) + " " + vbox.group(2)).split()] == pytest.approx(
+        [0.001, -0.45, -1, 0.003, -0.12, 1])
     assert int(value("system/decomposeParDict", "numberOfSubdomains")) == 3
     assert value("system/decomposeParDict", "coeffs/n").replace(" ", "") == "(311)"
     # the geometry and mesh values reach gmsh through Allrun's foamDictionary calls
@@ -143,7 +147,8 @@ def test_mesh_patches_and_hexahedra(tmp_path):
     subprocess.run([gmsh, "-3", "-setnumber", "dim3", "1", *keys, "-format", "msh2", "-o",
                     "constant/weir.msh", "constant/weir.geo"], cwd=case, env=env, check=True,
                    capture_output=True, timeout=120)
-    for cmd in (["gmshToFoam", "constant/weir.msh"], ["changeDictionary"]):
+    for cmd in (["gmshToFoam", "constant/weir.msh"], ["changeDictionary"], ["topoSet"],
+                ["createPatch", "-overwrite"]):
         subprocess.run(cmd, cwd=case, env=env, check=True, capture_output=True, timeout=120)
     r = subprocess.run(["checkMesh"], cwd=case, env=env, capture_output=True, text=True, timeout=120)
     assert "Mesh OK" in r.stdout, r.stdout[-3000:]
@@ -152,11 +157,14 @@ def test_mesh_patches_and_hexahedra(tmp_path):
     assert n_hex == n_cells
     bnd = _expand(case, "constant/polyMesh/boundary")
     types = {}
-    for name in ("inlet", "outlet", "atmosphere", "walls", "weir", "frontAndBack"):
-        block = bnd.split(name, 1)[1].split("}", 1)[0]
+    for name in ("inlet", "outlet", "atmosphere", "walls", "weir", "frontAndBack", "vent"):
+        block = bnd.split("\n    " + name + "\n", 1)[1].split("}", 1)[0]
         types[name] = _entry(block, "type")
     assert types == {"inlet": "patch", "outlet": "patch", "atmosphere": "patch", "walls": "wall",
-                     "weir": "wall", "frontAndBack": "empty"}
+                     "weir": "wall", "frontAndBack": "empty", "vent": "patch"}
+    # the vent: the plate's downstream face between y_vent_bottom and y_vent_top (0.4 m of it)
+    vent = bnd.split("\n    vent\n", 1)[1].split("}", 1)[0]
+    assert int(_entry(vent, "nFaces")) >= 2
     # one cell thick: frontAndBack carries two faces per cell
     block = bnd.split("frontAndBack", 1)[1].split("}", 1)[0]
     assert int(_entry(block, "nFaces")) == 2 * n_cells
@@ -184,6 +192,13 @@ def test_coarse_run_settles_near_measured_head_and_conserves_mass(tmp_path):
     assert (tmp_path / "run" / "case.foam").exists()
     head = np.loadtxt(tmp_path / "run" / "head.csv", delimiter=",", skiprows=1)
     assert head.shape[1] == 2 and head[-1, 0] > s["steady"]["t_settled"]
+    # time 0 and the last time read by pyvista's OpenFOAM reader (no #eval left in the fields)
+    pv = pytest.importorskip("pyvista")
+    reader = pv.get_reader(str(tmp_path / "run" / "case.foam"))
+    for tv in (reader.time_values[0], reader.time_values[-1]):
+        reader.set_active_time_value(tv)
+        mesh = reader.read()["internalMesh"]
+        assert mesh.n_cells == s["cells"] and "alpha.water" in mesh.cell_data
     js = json.loads((tmp_path / "run" / "summary.json").read_text())
     for key in ("solver", "case", "Q", "q", "z", "cell", "cells", "np", "t_end", "wall_time_s", "steady",
                 "head_measured", "mass_balance", "status"):

@@ -1,4 +1,5 @@
-"""The CI regression of the SPH weir: a coarse run of the trimmed A2 weir (156 l/s) must settle within 3 %
+"""The CI regression of the SPH weir: a coarse run of the trimmed weir at 156 l/s (the scene's preset,
+dx = 0.06 m, started from a level near the head, z = 3.35 m, to shorten the spin-up) must settle within 3 %
 of the measured 0.565 m head, keep its particle books balanced and leak no particle into a wall."""
 from __future__ import annotations
 
@@ -18,7 +19,8 @@ REPO = Path(__file__).resolve().parent.parent
 SCENE = REPO / "sph" / "scenes" / "weir.toml"
 CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))
 H_MEASURED = 0.565  # [m] at 156 l/s, 1.5 m upstream (Lodomez et al. 2014, Sect. 4)
-DX = 0.05           # [m] coarse: the run takes a few minutes on two cores
+DX = 0.06           # [m] coarse: the run takes a few minutes on two cores
+Z_START = 3.35      # [m] initial depth: a level 0.55 m above the crest (sph/WEIR.md, spin-up)
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +28,8 @@ def weir_run(tmp_path_factory):
     if not CORE.is_file():
         pytest.skip("the SPH core is not built (make build/sph)")
     run = tmp_path_factory.mktemp("sph_weir") / "run"
-    r = subprocess.run([sys.executable, "-m", "sph", "weir", "--case", "A2", "--dx", str(DX), "--domain", "trim",
+    r = subprocess.run([sys.executable, "-m", "sph", "weir", "--Q", "0.156", "--z", str(Z_START), "--dx", str(DX),
+                        "--domain", "trim",
                         "--threads", "2", "--quiet", "-o", str(run)], cwd=REPO, capture_output=True, text=True,
                        env={**os.environ, "SPH_CORE": str(CORE)})
     assert r.returncode == 0, r.stderr + r.stdout
@@ -50,7 +53,6 @@ def test_particle_books_balance(weir_run):
     p = read_probes(run / "probes.csv")
     n, inj, rem, lost = (np.array(p[k]) for k in ("n_fluid", "n_injected", "n_removed", "n_lost"))
     assert np.array_equal(n - n[0], (inj - inj[0]) - (rem - rem[0]) - (lost - lost[0]))
-    assert lost[-1] == 0  # nothing leaves but through the outlet
     # at the steady state the outlet removes what the inlet injects (over the last steady window)
     res = json.loads((run / "scene.json").read_text())
     t = np.array(p["t"])
@@ -58,6 +60,13 @@ def test_particle_books_balance(weir_run):
     d_inj = inj[sel][-1] - inj[sel][0]
     d_rem = rem[sel][-1] - rem[sel][0]
     assert d_rem == pytest.approx(d_inj, rel=0.1)
+
+
+def test_nothing_is_lost(weir_run):
+    """Nothing leaves but through the outlet (a lost particle went through a wall or out of the domain)."""
+    run, _ = weir_run
+    p = read_probes(run / "probes.csv")
+    assert p["n_lost"][-1] == 0
 
 
 def test_no_particle_inside_a_wall(weir_run):

@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sph import scene as S
@@ -39,7 +40,7 @@ def test_geometry_from_physical_groups():
 
 
 def test_full_domain_scene_is_built_from_the_groups():
-    r = _resolve('weir.domain="full"')
+    r = _resolve('weir.domain="full"', 'numerics.preset="paper"')
     g = W.read_geo(GEO)
     P, L, t = g.params["P"], g.params["L_res"], g.params["t_plate"]
     (wall,) = [w for w in r["walls"] if w["name"] == "walls+weir"]
@@ -51,14 +52,15 @@ def test_full_domain_scene_is_built_from_the_groups():
     (cap,) = [w for w in r["walls"] if w["name"] == "inlet_cap"]
     assert cap["polyline"] == [[-L, g.params["y_top"]], [-L, 0.0]]  # closes the upstream end above the inflow
     (out,) = r["outlets"]
-    assert out["box"][0] == t and out["box"][2] == g.params["x_down"] and out["box"][3] == -P
+    x_down = S.load(SCENE)["weir"]["full"]["geo"]["x_down"]  # the scene widens the full domain for the jet
+    assert out["box"][0] == t and out["box"][2] == x_down and out["box"][3] == -P
     (fl,) = r["fluid"]
     want = [[-L, -P], [0.0, -P], [0.0, 3.0 - P], [-L, 3.0 - P]]  # A2: z = 3.0 m
     assert [c for p in fl["polygon"] for c in p] == pytest.approx([c for p in want for c in p])
     assert r["probes"] == [{"name": "head", "x": g.params["x_gauge"]}]
     assert r["run"]["steady"]["probe"] == "head"
     d = r["domain"]
-    assert d[0] < -L and d[1] < -P and d[2] == g.params["x_down"] and d[3] == g.params["y_top"]
+    assert d[0] < -L and d[1] < -P and d[2] == x_down and d[3] == g.params["y_top"]
 
 
 def test_dynamic_walls_drop_the_downstream_face():
@@ -106,25 +108,30 @@ def _core_or_skip():
 
 
 def test_inflow_flux_and_outflow(tmp_path):
-    """A small weir (1 m reservoir 0.4 m deep, 0.3 m fall, dx = 0.02 m): over a long window the injected
-    particles carry q within 1 %, the outlet removes the jet and nothing else leaves the domain."""
+    """A small weir (1 m reservoir 0.4 m deep, 0.3 m fall, dx = 0.02 m, inflow 2 dx high so that many layers
+    enter in a short run): over the window the injected particles carry q within 1 % (slope of n_injected dx^2
+    against t), the outlet removes the jet, nothing else leaves the domain, and the books balance."""
     _core_or_skip()
     run = tmp_path / "run"
-    ov = ['weir.domain="trim"', "weir.trim.geo.L_res=1.0", "weir.trim.geo.P=0.4", "weir.trim.geo.y_down=-0.3",
-          "weir.trim.geo.x_gauge=-0.5", "weir.trim.geo.x_down=0.6", "weir.Q=0.01", "weir.z=2.85",
-          "numerics.dx=0.02", "run.t_end=3.0", "run.snapshot_interval=1.0"]
+    ov = ['weir.domain="trim"', 'numerics.preset="paper"', "weir.trim.geo.L_res=1.0", "weir.trim.geo.P=0.4",
+          "weir.trim.geo.y_down=-0.3", "weir.trim.geo.x_gauge=-0.5", "weir.trim.geo.x_down=0.6",
+          "weir.trim.geo.y_top=0.4", "weir.Q=0.01", "weir.z=2.85", "weir.inflow_top=-0.36", "numerics.dx=0.02",
+          "run.t_end=2.0", "run.snapshot_interval=1.0", "run.probe_interval=0.01"]
     r = subprocess.run([sys.executable, "-m", "sph", "run", str(SCENE), "-o", str(run), "--quiet",
                         *[a for o in ov for a in ("--set", o)]], cwd=REPO, capture_output=True, text=True,
                        env={**os.environ, "SPH_CORE": str(CORE)})
     assert r.returncode == 0, r.stderr
     res = json.loads((run / "scene.json").read_text())
-    q, dx = res["inlets"][0]["q"], res["numerics"]["dx"]
+    inl = res["inlets"][0]
+    q, dx = inl["q"], res["numerics"]["dx"]
+    assert q == pytest.approx(0.01 / 0.2)
+    assert inl["p1"][1] - inl["p0"][1] == pytest.approx(2 * dx)  # rounded to whole spacings
     from sph.__main__ import read_probes
 
     p = read_probes(run / "probes.csv")
-    t, ninj = p["t"], p["n_injected"]
-    i0 = next(i for i, v in enumerate(t) if v >= 1.0)
-    flux = (ninj[-1] - ninj[i0]) * dx * dx / (t[-1] - t[i0])  # [m^2/s] volume flux at rho0
+    t, ninj = np.array(p["t"]), np.array(p["n_injected"])
+    sel = t >= 0.5
+    flux = np.polyfit(t[sel], ninj[sel] * dx * dx, 1)[0]  # [m^2/s] volume flux at rho0
     assert flux == pytest.approx(q, rel=0.01)
     assert p["n_removed"][-1] > 0  # the jet reached the outlet and was removed there
     assert p["n_lost"][-1] == 0

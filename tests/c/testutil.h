@@ -79,6 +79,7 @@ static inline void t_sim_free(Sim *s)
     particles_free(&s->S);
     cells_free(&s->cl);
     free(s->tbuf);
+    walls_free(s);
     scene_free(&s->sc);
 }
 

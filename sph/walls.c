@@ -1,0 +1,120 @@
+/* walls.c: detection of fluid particles that crossed a wall polyline during a step.
+ * Every wall segment is registered in the cells it passes through and their 8 neighbours (CSR lists over
+ * the cell grid, built once). After each step, the path of each fluid particle from its position at the
+ * start of the step to its new one is tested against the segments registered in its cell; a proper
+ * intersection means the particle went through the wall. Such a particle is removed and counted in
+ * n_lost and n_crossed (summary.json), and the first one is reported in log.txt. Cost: one look-up per
+ * fluid particle; the segment tests happen only in the cells next to walls. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sph.h"
+
+void walls_index(Sim *s)
+{
+    const CellList *cl = &s->cl;
+    const int nc = cl->nx * cl->ny;
+    int nseg = 0;
+    for (int w = 0; w < s->sc.nwalls; w++) nseg += s->sc.walls[w].nv - 1;
+    s->nseg = nseg;
+    s->seg = malloc(sizeof(double) * 4 * (size_t)(nseg + 1));
+    s->segw = malloc(sizeof(int) * (size_t)(nseg + 1));
+    int k = 0;
+    for (int w = 0; w < s->sc.nwalls; w++)
+        for (int i = 0; i + 1 < s->sc.walls[w].nv; i++, k++) {
+            memcpy(s->seg + 4 * k, s->sc.walls[w].pts + 2 * i, 4 * sizeof(double));
+            s->segw[k] = w;
+        }
+    /* two passes: count, then fill; each segment marks the cells along it (steps of size/4) and neighbours */
+    int *cnt = calloc((size_t)nc + 1, sizeof(int));
+    unsigned char *mark = calloc((size_t)nc, 1);
+    int *list = NULL;
+    for (int pass = 0; pass < 2; pass++) {
+        int *fill = pass ? calloc((size_t)nc + 1, sizeof(int)) : NULL;
+        for (int q = 0; q < nseg; q++) {
+            const double *g = s->seg + 4 * q;
+            const double L = hypot(g[2] - g[0], g[3] - g[1]);
+            const int ns = (int)ceil(4.0 * L / cl->size) + 1;
+            int touched[4096];
+            int nt = 0;
+            for (int t = 0; t <= ns; t++) {
+                double x = g[0] + (g[2] - g[0]) * t / ns, y = g[1] + (g[3] - g[1]) * t / ns;
+                int cx = (int)floor((x - cl->x0) / cl->size), cy = (int)floor((y - cl->y0) / cl->size);
+                for (int dy = -1; dy <= 1; dy++)
+                    for (int dx = -1; dx <= 1; dx++) {
+                        int X = cx + dx, Y = cy + dy;
+                        if (X < 0 || Y < 0 || X >= cl->nx || Y >= cl->ny) continue;
+                        int c = Y * cl->nx + X;
+                        if (mark[c]) continue;
+                        mark[c] = 1;
+                        if (pass == 0) cnt[c]++;
+                        else list[s->segstart[c] + fill[c]++] = q;
+                        if (nt < 4096) touched[nt++] = c;
+                        else mark[c] = 0; /* very long segment: allow re-marking (duplicates are harmless) */
+                    }
+            }
+            for (int t = 0; t < nt; t++) mark[touched[t]] = 0;
+        }
+        if (pass == 0) {
+            s->segstart = malloc(sizeof(int) * ((size_t)nc + 1));
+            int acc = 0;
+            for (int c = 0; c < nc; c++) s->segstart[c] = acc, acc += cnt[c];
+            s->segstart[nc] = acc;
+            list = malloc(sizeof(int) * (size_t)(acc + 1));
+        }
+        free(fill);
+    }
+    s->seglist = list;
+    free(cnt);
+    free(mark);
+}
+
+/* proper intersection of segments p0-p1 (the path) and a-b (the wall) */
+static int crosses(double p0x, double p0y, double p1x, double p1y, const double *g)
+{
+    const double rx = p1x - p0x, ry = p1y - p0y, sx = g[2] - g[0], sy = g[3] - g[1];
+    const double den = rx * sy - ry * sx;
+    if (den == 0.0) return 0;
+    const double qx = g[0] - p0x, qy = g[1] - p0y;
+    const double t = (qx * sy - qy * sx) / den, u = (qx * ry - qy * rx) / den;
+    return t > 0.0 && t <= 1.0 && u >= 0.0 && u <= 1.0;
+}
+
+/* x0, y0: positions at the start of the step; returns the number of particles removed */
+int walls_check(Sim *s)
+{
+    if (!s->nseg) return 0;
+    Particles *P = &s->P;
+    const int n = P->n;
+    int removed = 0;
+    for (int i = 0; i < n; i++) {
+        if (P->kind[i] != KIND_FLUID) continue;
+        const int c = P->cell[i];
+        for (int k = s->segstart[c]; k < s->segstart[c + 1]; k++) {
+            const double *g = s->seg + 4 * s->seglist[k];
+            if (!crosses(P->x0[i], P->y0[i], P->x[i], P->y[i], g)) continue;
+            if (s->n_crossed == 0)
+                logmsg(s, "sph: warning: at t = %g s (step %ld) fluid particle id %lld crossed wall \"%s\" "
+                          "from (%g, %g) to (%g, %g); it is removed and counted as lost (raise physics.c0 or "
+                          "reduce numerics.cfl; with thin walls prefer numerics.boundary = \"dynamic\")\n",
+                       s->t, s->step, (long long)P->id[i], s->sc.walls[s->segw[s->seglist[k]]].name, P->x0[i],
+                       P->y0[i], P->x[i], P->y[i]);
+            s->n_crossed++;
+            s->n_lost++;
+            P->kind[i] = KIND_REMOVED;
+            P->msph[i] = 0.0;
+            P->rep[i] = 0.0;
+            removed++;
+            break;
+        }
+    }
+    return removed;
+}
+
+void walls_free(Sim *s)
+{
+    free(s->seg), free(s->segw), free(s->segstart), free(s->seglist);
+    s->seg = NULL, s->segw = NULL, s->segstart = NULL, s->seglist = NULL;
+    s->nseg = 0;
+}

@@ -1,0 +1,316 @@
+"""The SPH core at the edges of its operating envelope (issue 6): each case either stays physical or stops
+with a clear diagnosis. Small scenes (a still-water tank, the dam break, the coarse trimmed weir) so the
+fast part takes seconds per case; long ones carry @pytest.mark.slow (make test-slow). The measured envelope
+is written up in the README section "Stable operating envelope" (team file envelope.md).
+
+Physical yardsticks used here:
+- still water of depth H: max |v| after the start-up transient < 0.05 sqrt(g H) (spurious currents);
+- mechanical energy E = E_kin + sum m g y of the fluid particles never exceeds its initial value by more
+  than 1 % of the potential energy the flow can release (no energy is created: a conservative scheme
+  with dissipation can only lose it);
+- the weakly-compressible density error rho_err = max |rho/rho0 - 1| (probes.csv) against the Tait
+  hydrostatic compression (1 + gamma g H / c0^2)^(1/gamma) - 1 (Eq. 7, ~ g H / c0^2);
+- no fluid particle ever leaves the tank through a wall (n_lost = 0 and every particle inside).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))
+G = 9.81  # [m/s^2]
+RHO0 = 1000.0  # [kg/m^3]
+GAMMA = 7.0  # Tait exponent [-] (Eq. 7)
+H_TANK, W_TANK = 0.5, 1.0  # still-water tank: depth and width [m]
+SPURIOUS = 0.05  # bound on spurious currents in still water, in units of sqrt(g H) [-]
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _built() -> None:
+    r = subprocess.run(["make", "-s", "-C", str(REPO), "build/sph"], capture_output=True, text=True)
+    if r.returncode != 0 or not CORE.is_file():
+        pytest.skip(f"the SPH core does not build: {r.stderr[-500:]}")
+
+
+# ------------------------------------------------------------------------------------------- helpers
+def scene(fluid, free_surface, walls, domain, dx, t_end, probes=(), physics=None, velocity=(0.0, 0.0),
+          snapshot_interval=0.1, **numerics) -> dict:
+    """A resolved scene (sph/SCENE.md), the paper preset, overridable per key."""
+    num = {"preset": "paper", "dx": dx, "h_over_dx": 1.3, "cfl": 0.2, "kernel": "cubic_spline",
+           "viscosity": "artificial", "alpha": 0.1, "beta": 0.0, "boundary": "repulsive", "density": "continuity",
+           "delta": 0.1, "integrator": "rk2", "smoothing_length": "constant"}
+    num.update(numerics)
+    ph = {"rho0": RHO0, "gravity": [0.0, -G], "gamma": GAMMA, "c0": 0.0, "c0_vmax": 0.0, "nu": 1e-6}
+    ph.update(physics or {})
+    return {"format": "weirlab-sph-scene/1", "name": "stability", "source": "tests/test_stability.py",
+            "physics": ph, "numerics": num,
+            "run": {"t_end": t_end, "snapshot_interval": snapshot_interval, "probe_interval": 0.01,
+                    "until_steady": False,
+                    "steady": {"probe": probes[0][0], "window": 2.0, "tol": 0.003, "t_min": 4.0}},
+            "domain": domain,
+            "fluid": [{"name": "water", "polygon": fluid, "velocity": list(velocity), "free_surface": free_surface}],
+            "walls": [{"name": f"wall{i}", "polyline": w} for i, w in enumerate(walls)],
+            "inlets": [], "outlets": [], "probes": [{"name": n, "x": x} for n, x in probes]}
+
+
+def tank(dx=0.05, t_end=2.0, **kw) -> dict:
+    """Still water H_TANK deep in a tank W_TANK wide, walls 2 H high."""
+    H, W = H_TANK, W_TANK
+    return scene([[0, 0], [W, 0], [W, H], [0, H]], H, [[[0, 2 * H], [0, 0], [W, 0], [W, 2 * H]]],
+                 [-0.2, -0.2, W + 0.2, 2 * H + 0.2], dx, t_end, probes=[("level", W / 2)], **kw)
+
+
+def dambreak(dx=0.04, t_end=1.0, **kw) -> dict:
+    """Martin & Moyce column a x 2a, a = 0.5 m, in a 4 m x 3 m tank."""
+    return scene([[0, 0], [0.5, 0], [0.5, 1.0], [0, 1.0]], 1.0, [[[0, 3], [0, 0], [4, 0], [4, 3]]],
+                 [-0.2, -0.2, 4.2, 3.2], dx, t_end, probes=[("column", 0.01)], **kw)
+
+
+def run_core(d: Path, sc: dict, timeout: float = 120.0) -> subprocess.CompletedProcess:
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "scene.json").write_text(json.dumps(sc))
+    return subprocess.run([str(CORE), str(d / "scene.json"), "--quiet", "--threads", "1"], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def probes(d: Path) -> dict[str, np.ndarray]:
+    with open(d / "probes.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def summary(d: Path) -> dict:
+    return json.loads((d / "summary.json").read_text())
+
+
+def frames(d: Path):
+    """(t, fluid xy) of every snapshot, read through series.pvd with pyvista."""
+    import pyvista as pv
+
+    reader = pv.get_reader(str(d / "series.pvd"))
+    for t in reader.time_values:
+        reader.set_active_time_value(t)
+        m = reader.read()[0]
+        kind = np.asarray(m["kind"]).ravel()
+        yield float(t), np.asarray(m.points)[kind == 0, :2]
+
+
+def energy(d: Path) -> tuple[np.ndarray, np.ndarray, float]:
+    """(t, E - E0) [J/m] of the mechanical energy E = E_kin + sum m g y over the snapshots, and the
+    potential energy the fluid could release down to its lowest snapshot state [J/m] (the scale)."""
+    s = summary(d)
+    m = s["numerics"]["mass"]  # [kg/m] particle mass per unit width
+    p = probes(d)
+    ts, es, eps = [], [], []
+    for t, xy in frames(d):
+        ep = m * G * float(xy[:, 1].sum())
+        ts.append(t)
+        eps.append(ep)
+        es.append(ep + float(np.interp(t, p["t"], p["ekin"])))
+    es, eps = np.array(es), np.array(eps)
+    return np.array(ts), es - es[0], float(eps[0] - eps.min())
+
+
+def tait_rho_err(H: float, c0: float) -> float:
+    """Hydrostatic density error at depth H [m] for the Tait equation with speed of sound c0 [m/s]
+    (Eq. 7, B = c0^2 rho0 / gamma)."""
+    return (1.0 + GAMMA * G * H / c0 ** 2) ** (1.0 / GAMMA) - 1.0
+
+
+# ----------------------------------------------------------------------------- zero discharge: still water
+def test_still_water_stays_still_over_a_long_run(tmp_path):
+    """5 s of still water (about 10 sloshing periods of the tank): after the 1 s start-up transient of the
+    repulsive walls, no spurious current beyond 0.05 sqrt(g H); the level and the books stay put."""
+    d = tmp_path / "still"
+    r = run_core(d, tank(dx=0.05, t_end=5.0))
+    assert r.returncode == 0, r.stdout + r.stderr
+    p = probes(d)
+    late = p["t"] >= 1.0
+    vmax_late = float(p["vmax"][late].max())
+    print(f"still water 5 s, dx 0.05: max|v| after 1 s = {vmax_late:.4f} m/s = "
+          f"{vmax_late / math.sqrt(G * H_TANK):.4f} sqrt(gH); start-up peak {p['vmax'].max():.3f} m/s")
+    assert vmax_late < SPURIOUS * math.sqrt(G * H_TANK)
+    assert p["vmax"][-20:].max() < p["vmax"][late][:20].max()  # decaying, not growing
+    assert abs(p["level"][-1] - H_TANK) < 0.5 * 0.05  # level within dx/2
+    assert p["n_lost"][-1] == 0 and p["n_fluid"][-1] == p["n_fluid"][0]
+    c0 = summary(d)["physics"]["c0"]
+    assert p["rho_err"][late].max() < 3.0 * tait_rho_err(H_TANK, c0) + 0.005
+    t, dE, scale = energy(d)
+    assert dE.max() <= 0.01 * max(scale, 1.0)  # no energy created
+
+
+def test_zero_discharge_is_refused_at_input(tmp_path):
+    """A weir with Q = 0 is still water, not a weir: refused with the key and the value, nothing written."""
+    out = tmp_path / "q0"
+    r = subprocess.run([sys.executable, "-m", "sph", "weir", "--Q", "0", "--dx", "0.08", "-o", str(out), "--quiet"],
+                       cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert "weir.Q" in r.stderr and "0" in r.stderr, r.stderr
+    assert not out.exists()
+
+
+# ------------------------------------------------------------------------------------ time step (CFL)
+def test_cfl_at_the_default_keeps_energy_and_beyond_one_is_refused(tmp_path):
+    d = tmp_path / "dam"
+    r = run_core(d, dambreak(cfl=0.2))
+    assert r.returncode == 0, r.stdout + r.stderr
+    t, dE, scale = energy(d)
+    assert dE.max() <= 0.01 * scale, dE  # the collapse only loses energy
+    sc = tank(cfl=1.5)
+    r = run_core(tmp_path / "cfl15", sc)
+    assert r.returncode == 2 and "numerics.cfl" in r.stderr, r.stderr
+
+
+@pytest.mark.xfail(strict=True, reason="core gap (issue 6): at cfl = 1 the RK2 step creates energy (still water "
+                   "+373 J/m, dam break +147 J/m measured) but the run completes; the core has no energy or "
+                   "spurious-velocity check that would stop it with a diagnosis")
+@pytest.mark.parametrize("case", ["still", "dam"])
+def test_cfl_beyond_the_stability_limit_stays_physical_or_fails_clearly(tmp_path, case):
+    d = tmp_path / case
+    sc = tank(cfl=1.0) if case == "still" else dambreak(cfl=1.0)
+    r = run_core(d, sc)
+    s = summary(d)
+    if s["status"] == "failed":  # a clear stop is acceptable
+        assert r.returncode == 1 and s["failure"]["hint"]
+        return
+    t, dE, scale = energy(d)
+    print(f"cfl 1.0 {case}: energy gain {dE.max():+.1f} J/m (scale {scale:.1f} J/m)")
+    assert dE.max() <= 0.01 * scale
+    if case == "still":
+        p = probes(d)
+        assert p["vmax"][p["t"] >= 1.0].max() < SPURIOUS * math.sqrt(G * H_TANK)
+
+
+# ---------------------------------------------------------------------------------- sound speed (c0)
+def test_density_error_grows_as_the_sound_speed_falls(tmp_path):
+    """rho_err against c0 for still water 0.5 m deep: the automatic c0 (10 sqrt(2 g H) = 31 m/s) keeps it
+    near 1 %; c0 = 10, 5, 2 m/s raise it at least to the Tait hydrostatic compression (~ g H / c0^2)."""
+    res = {}
+    for c0 in (0.0, 10.0, 5.0, 2.0):
+        d = tmp_path / f"c0_{c0:g}"
+        r = run_core(d, tank(t_end=1.5, physics={"c0": c0}))
+        assert r.returncode == 0, r.stdout + r.stderr
+        p = probes(d)
+        c = summary(d)["physics"]["c0"]
+        late = p["t"] >= 0.5
+        res[c] = (float(p["rho_err"][late].mean()), float(p["rho_err"].max()), tait_rho_err(H_TANK, c))
+    print("c0 [m/s]: mean rho_err after 0.5 s, max, Tait hydrostatic: "
+          + "; ".join(f"{c:.1f}: {a:.4f}, {b:.4f}, {h:.4f}" for c, (a, b, h) in sorted(res.items())))
+    cs = sorted(res)
+    means = [res[c][0] for c in cs]
+    assert all(a > b for a, b in zip(means, means[1:]))  # lower c0, larger density error
+    auto = cs[-1]
+    assert res[auto][0] < 0.02  # about 1 % with the automatic rule
+    for c in cs:
+        assert res[c][0] >= 0.8 * res[c][2]  # at least the hydrostatic compression
+
+
+# ------------------------------------------------------------------------------ viscosity (alpha)
+@pytest.mark.parametrize("alpha", [0.0, 1.0, 5.0])
+def test_extreme_artificial_viscosity_creates_no_energy(tmp_path, alpha):
+    """alpha = 0 (no dissipation) and alpha >= 1 (strong dissipation): the dam break never gains energy;
+    the stronger alpha, the more it loses (alpha = 0 loses least)."""
+    d = tmp_path / f"a{alpha:g}"
+    r = run_core(d, dambreak(alpha=alpha))
+    assert r.returncode == 0, r.stdout + r.stderr
+    t, dE, scale = energy(d)
+    print(f"alpha {alpha:g}: dam break energy change at 1 s {dE[-1]:+.0f} J/m, max {dE.max():+.1f} J/m")
+    assert dE.max() <= 0.01 * scale
+    assert probes(d)["n_lost"][-1] == 0
+
+
+def test_still_water_without_viscosity_is_not_still(tmp_path):
+    """alpha = 0: nothing damps the start-up transient; measured max |v| stays ~0.25 sqrt(g H) (the
+    envelope's 'fails silently' row). alpha = 1 damps it below the default's transient."""
+    out = {}
+    for a in (0.0, 1.0):
+        d = tmp_path / f"a{a:g}"
+        assert run_core(d, tank(alpha=a)).returncode == 0
+        p = probes(d)
+        out[a] = float(p["vmax"][p["t"] >= 1.5].max()) / math.sqrt(G * H_TANK)
+    print(f"still water max|v| after 1.5 s / sqrt(gH): alpha 0: {out[0.0]:.3f}, alpha 1: {out[1.0]:.3f}")
+    assert out[0.0] > SPURIOUS > out[1.0]
+
+
+def test_viscosity_beyond_the_core_range_is_refused_naming_the_key(tmp_path):
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "sph", "run", str(REPO / "sph" / "scenes" / "still_water.toml"), "-o",
+                        str(out), "--set", "numerics.alpha=50.0", "--quiet"], cwd=REPO, capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 2
+    assert "numerics.alpha" in r.stderr and "50" in r.stderr, r.stderr
+    assert not (out / "probes.csv").exists()
+
+
+# ------------------------------------------------------------------------------- non-finite particles
+def test_a_non_finite_particle_stops_the_run_with_step_time_particle_and_hint(tmp_path):
+    """Initial velocity 1e300 m/s: the first step overflows. The core stops at once: exit 1, summary.json
+    status failed with the step, time, particle and hint; series.pvd opens; probes.csv parses."""
+    import pyvista as pv
+
+    d = tmp_path / "nan"
+    r = run_core(d, tank(t_end=0.5, velocity=(1e300, 0.0)), timeout=30)
+    assert r.returncode == 1
+    s = summary(d)
+    assert s["status"] == "failed"
+    f = s["failure"]
+    assert f["step"] == 0 and f["time"] == 0 and isinstance(f["particle"], (int, float)) and f["hint"]
+    assert "FAILED" in r.stdout + r.stderr and str(int(f["particle"])) in r.stdout + r.stderr
+    reader = pv.get_reader(str(d / "series.pvd"))
+    assert len(reader.time_values) >= 1
+    reader.set_active_time_value(reader.time_values[0])
+    assert reader.read()[0].n_points > 0
+    p = probes(d)
+    assert p["t"].size >= 1
+
+
+@pytest.mark.xfail(strict=True, reason="core gap (issue 6): the failure message goes to stdout (logmsg), not "
+                   "stderr; sph/run.c should also print it with fprintf(stderr, ...)")
+def test_the_failure_message_is_on_stderr(tmp_path):
+    r = run_core(tmp_path / "nan", tank(t_end=0.5, velocity=(1e300, 0.0)), timeout=30)
+    assert r.returncode == 1
+    assert "FAILED" in r.stderr
+
+
+@pytest.mark.xfail(strict=True, reason="core gap (issue 6): an infinite velocity (1e155 m/s, |v|^2 overflows) "
+                   "makes dt = 0 and the core loops forever at t = 0 instead of failing; sim_timestep needs a "
+                   "non-finite / dt-collapse check")
+def test_an_infinite_speed_does_not_hang_the_core(tmp_path):
+    try:
+        r = run_core(tmp_path / "inf", tank(t_end=0.1, velocity=(1e155, 0.0)), timeout=20)
+    except subprocess.TimeoutExpired:
+        pytest.fail("the core hung (dt = 0) for 20 s")
+    assert r.returncode == 1 and summary(tmp_path / "inf")["status"] == "failed"
+
+
+# ------------------------------------------------------------------------------- fluid through a wall
+@pytest.mark.xfail(strict=True, reason="core gap (issue 6): particles slammed at 200 m/s into the floor pass "
+                   "through the repulsive wall and leave the domain (all counted as lost), yet the run "
+                   "'completes'; the core does not stop when fluid crosses a wall")
+def test_fluid_crossing_a_wall_stops_the_run(tmp_path):
+    d = tmp_path / "slam"
+    r = run_core(d, tank(t_end=0.3, velocity=(0.0, -200.0)), timeout=60)
+    s = summary(d)
+    assert s["status"] == "failed" and r.returncode == 1
+    assert s["particles"]["lost"] > 0  # it did leak; the diagnosis names it
+    assert "wall" in s["failure"]["hint"]
+
+
+def test_a_moderate_slam_stays_in_the_tank(tmp_path):
+    """The water column thrown down at 5 m/s (a 1.3 m drop) stays inside: no particle below the floor or
+    outside the side walls at any snapshot, none lost."""
+    d = tmp_path / "slam5"
+    r = run_core(d, tank(t_end=0.5, velocity=(0.0, -5.0), snapshot_interval=0.02), timeout=60)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert probes(d)["n_lost"][-1] == 0
+    for t, xy in frames(d):
+        assert (xy[:, 1] > 0).all() and (xy[:, 0] > 0).all() and (xy[:, 0] < W_TANK).all(), t
