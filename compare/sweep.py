@@ -796,7 +796,8 @@ def _figure(points: list[Point], paper: Point, out: Path) -> None:
             nomet = [p for p in ser if p.kind == "estimated" and getattr(p, metric) is None]
             for p in nomet:  # cost known (estimated), accuracy unknown: a tick on the cost axis
                 ax.axvline(p.core_s, color=col, ls=(0, (1, 4)), lw=0.8)
-                ax.annotate(f"{series} {p.resolution:g} (est. cost)", (p.core_s, 0.02), xycoords=("data", "axes fraction"),
+                ax.annotate(f"{series} {p.resolution:g} (est. cost)", (p.core_s, 0.02),
+                            xycoords=("data", "axes fraction"),
                             rotation=90, fontsize=6, color=col, va="bottom", ha="right")
         v = getattr(paper, metric)
         if v is not None:
@@ -825,9 +826,10 @@ def _rows(points: list[Point]) -> tuple[list[str], list[list[str]]]:
         note = p.note
         if p.estimate and p.kind == "estimated":
             e = p.estimate
+            ref = Path(e["reference"]).name if e.get("reference") else "no reference"
             note = (f"short run: {e.get('short_core_s', 0):.0f} core-s to t = {e.get('short_t', 0):.3g} s, x "
-                    f"{e.get('work_ratio', 0):.3g} (work ratio of {Path(e['reference']).name if e.get('reference') else 'no reference'}"
-                    f" to t_settled = {e.get('reference_t_settled', 0):.3g} s)" + (f"; {e['note']}" if e.get("note") else "")
+                    f"{e.get('work_ratio', 0):.3g} (work ratio of {ref} to t_settled = "
+                    f"{e.get('reference_t_settled', 0):.3g} s)" + (f"; {e['note']}" if e.get("note") else "")
                     + (f"; {note}" if note else ""))
         rows.append([p.series if p.solver != "paper" else "paper (SPH full)", f"{p.resolution:g}", _kind_label(p),
                      _fmt(p.n, "{:,}"), _fmt(p.core_s, "{:,.0f}"), _fmt(p.wall_s, "{:.0f}"), _fmt(p.cpu_s, "{:.0f}"),
@@ -844,7 +846,8 @@ def _cheapest_rows(points: list[Point]) -> tuple[list[str], list[list[str]]]:
               [("err_rehbock", lv, f"|head error vs Rehbock| <= {100 * lv:g}%") for lv in HEAD_LEVELS] + \
               [("nappe_rms", lv, f"nappe RMS <= {lv:g}") for lv in NAPPE_LEVELS]
     for s in series + ["paper (SPH full)"]:
-        pts = [p for p in points if (p.series == s and p.solver != "paper") or (s.startswith("paper") and p.solver == "paper")]
+        pts = [p for p in points
+               if (p.series == s and p.solver != "paper") or (s.startswith("paper") and p.solver == "paper")]
         for metric, lv, text in targets:
             c = cheapest(pts, metric, lv)
             if c is None:
@@ -880,8 +883,8 @@ def _fits_text(fits: dict) -> list[str]:
         else:
             lines.append(f"{s}: {e['n_measured']} measured run(s): too few (3 needed) for an observed order")
         if e["slope_err_vs_dx"] is not None:
-            lines.append(f"{s}: slope of log|head error vs measured| against log resolution: {e['slope_err_vs_dx']:.2f}; "
-                         f"against log core-s: {e['slope_err_vs_cost']:.2f}")
+            lines.append(f"{s}: slope of log|head error vs measured| against log resolution: "
+                         f"{e['slope_err_vs_dx']:.2f}; against log core-s: {_fmt(e['slope_err_vs_cost'], '{:.2f}')}")
     return lines
 
 

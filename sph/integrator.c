@@ -79,11 +79,32 @@ static int first_bad(const Particles *P)
     return 0;
 }
 
+/* the fluid particle with the largest |a| + |v| / dt-scale: the one that drove dt to zero */
+static int worst_particle(const Particles *P)
+{
+    int w = 0;
+    double m = -1.0;
+    for (int i = 0; i < P->n; i++) {
+        if (P->kind[i] != KIND_FLUID) continue;
+        double v = fabs(P->ax[i]) + fabs(P->ay[i]) + fabs(P->vx[i]) + fabs(P->vy[i]);
+        if (!(v <= m)) m = v, w = i; /* NaN counts as the largest */
+        if (isnan(v)) break;
+    }
+    return w;
+}
+
+/* dt must be positive and finite, and not so small that the run cannot advance */
+static int dt_ok(const Sim *s, double dt)
+{
+    return isfinite(dt) && dt > 1e-9 * s->h / s->c0;
+}
+
 static int step_rk2(Sim *s)
 {
     Particles *P = &s->P;
     forces_compute(s);             /* derivatives at t_n */
     const double dt = sim_timestep(s);
+    if (!dt_ok(s, dt)) return worst_particle(P) + 1;
     /* half step: x = x_n + dt/2 v_n, v = v_n + dt/2 a_n, rho = rho_n + dt/2 D_n. advance() reads the current
      * velocity for x, which is still v_n here: update x from x0 with v_n first (advance does x then v). */
     int bad = advance(s, 0.5 * dt, 1);
@@ -118,6 +139,7 @@ static int step_symplectic(Sim *s)
     }
     forces_compute(s);             /* a^n, D^n */
     const double dt = sim_timestep(s);
+    if (!dt_ok(s, dt)) return worst_particle(P) + 1;
     const double f = 0.5 * (dtp + dt);
     int bad = 0;
 #pragma omp parallel for schedule(static) reduction(| : bad)

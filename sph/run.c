@@ -312,9 +312,9 @@ int sim_run(const char *scene_path, const RunOptions *opt)
         if (r) {
             fail_index = r - 1;
             status = "failed";
-            hint = "non-finite position, velocity or density: reduce numerics.cfl or raise physics.c0 "
-                   "(or physics.c0_vmax), check the scene for overlapping particles";
-            logmsg(s, "\nsph: FAILED at step %ld, t = %g s: particle id %lld (index %d) became non-finite; %s\n",
+            hint = "non-finite position, velocity or density, or a time step driven to zero: reduce numerics.cfl "
+                   "or raise physics.c0 (or physics.c0_vmax), check the scene for overlapping particles";
+            logmsg(s, "\nsph: FAILED at step %ld, t = %g s: particle id %lld (index %d); %s\n",
                    s->step, s->t, (long long)s->P.id[fail_index], fail_index, hint);
             break;
         }

@@ -78,14 +78,38 @@ static void sample_wall(Sim *s, const Wall *w, double ds, int layers, double ldx
             for (int q = 0; q < ns + last; q++) {
                 double t = (double)q / ns;
                 double px = ox[i] + t * ex, py = oy[i] + t * ey;
-                /* hydrostatic density for dynamic walls: the deepest free surface above */
-                double fs = -INFINITY;
-                for (int f = 0; f < s->sc.nfluids; f++)
-                    if (s->sc.fluids[f].free_surface > fs) fs = s->sc.fluids[f].free_surface;
-                double rho = s->sc.boundary == BOUNDARY_DYNAMIC ? hydrostatic_density(s, fs - py) : s->sc.rho0;
-                particles_add(s, px, py, 0.0, 0.0, rho, KIND_BOUNDARY, -1);
+                /* rho0 here; wetted dynamic walls get their hydrostatic density in wet_walls() */
+                particles_add(s, px, py, 0.0, 0.0, s->sc.rho0, KIND_BOUNDARY, -1);
             }
         }
+    }
+}
+
+/* Dynamic walls start at the hydrostatic density of the water beside them, so still water stays at rest:
+ * each wall particle takes the nearest fluid particle within 2h, whose density gives its pressure and so
+ * the level of its free surface, fs = y_f + p_f / (rho0 g); the wall particle gets the density of depth
+ * fs - y. Dry wall parts (no fluid within 2h, e.g. below a nappe) keep rho0 and do not push the jet away. */
+static void wet_walls(Sim *s)
+{
+    cells_rebuild(s);
+    Particles *P = &s->P;
+    const CellList *cl = &s->cl;
+    const double R2 = 4.0 * s->h * s->h;
+    for (int i = 0; i < P->n; i++) {
+        if (P->kind[i] != KIND_BOUNDARY) continue;
+        const int c = P->cell[i];
+        double best = R2;
+        int jf = -1;
+        for (int row = c - cl->nx; row <= c + cl->nx; row += cl->nx)
+            for (int j = cl->start[row - 1]; j < cl->start[row + 2]; j++) {
+                if (P->kind[j] != KIND_FLUID) continue;
+                const double dx = P->x[i] - P->x[j], dy = P->y[i] - P->y[j], r2 = dx * dx + dy * dy;
+                if (r2 < best) best = r2, jf = j;
+            }
+        if (jf < 0 || s->gnorm <= 0) continue;
+        const double pf = eos_pressure(P->rho[jf], s->sc.rho0, s->B, s->sc.gamma); /* Eq. 7 */
+        const double fs = P->y[jf] + pf / (s->sc.rho0 * s->gnorm);
+        P->rho[i] = hydrostatic_density(s, fs - P->y[i]);
     }
 }
 
@@ -191,5 +215,6 @@ int sim_setup(Sim *s, char *err, int errlen)
     double size = 2.0 * s->h * 1.05;
     cells_init(&s->cl, bx0 - size, by0 - size, bx1 + size, by1 + size, size);
     walls_index(s);
+    if (sc->boundary == BOUNDARY_DYNAMIC) wet_walls(s);
     return 0;
 }

@@ -157,7 +157,8 @@ def test_report_records_every_run_measured_with_compare_scores(synthetic_sweep):
         h = HM - p["resolution"]
         assert p["head"] == pytest.approx(h, abs=0.003)  # the synthetic gauge record's settled head
         assert p["err_measured"] == pytest.approx((p["head"] - HM) / HM)
-        assert p["err_rehbock"] == pytest.approx((p["head"] - WEIR_EQUATIONS[0].head(0.156)) / WEIR_EQUATIONS[0].head(0.156))
+        hr = WEIR_EQUATIONS[0].head(0.156)
+        assert p["err_rehbock"] == pytest.approx((p["head"] - hr) / hr)
         assert p["upper_rms"] < 0.02 and p["lower_rms"] < 0.02  # the Eq. 1-2 body scores near zero
         assert p["vof_distance"] is not None and p["vof_distance"] < 0.03
         assert p["core_s"] == pytest.approx(2 * 10.0 * (0.04 / p["resolution"]) ** 3)  # wall x threads

@@ -48,7 +48,8 @@ def test_template_parameters_file_is_the_writer_output():
 
 def test_every_parameter_reaches_the_dictionaries(tmp_path):
     p = Parameters(Q=0.111, z=3.1, U0=0.21, P=2.7, L_res=4.0, x_down=1.5, y_down=-1.7, y_top=0.85, x_gauge=-1.4,
-                   width=0.2, y_vent_top=-0.12, y_vent_bottom=-0.45, lc=0.05, lc_far=0.15, lc_plate=0.02, rho_water=998.0, nu_water=1.1e-6,
+                   width=0.2, y_vent_top=-0.12, y_vent_bottom=-0.45, lc=0.05, lc_far=0.15, lc_plate=0.02,
+                   rho_water=998.0, nu_water=1.1e-6,
                    rho_air=1.1, nu_air=1.6e-5, sigma=0.072, g=9.80, endTime=12.5, writeInterval=2.5,
                    probeInterval=0.04, maxCo=0.8, maxAlphaCo=0.7, maxDeltaT=0.005, nProcs=3)
     case = prepare(tmp_path / "case", p)

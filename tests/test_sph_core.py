@@ -100,6 +100,7 @@ def test_still_water_keeps_level_and_hydrostatic_pressure(tmp_path: Path, bounda
     assert r.returncode == 0, r.stderr
     summ = json.loads((tmp_path / "summary.json").read_text())
     assert summ["status"] == "completed" and summ["particles"]["lost"] == 0
+    assert summ["particles"]["crossed_wall"] == 0
     assert summ["particles"]["fluid_final"] == summ["particles"]["fluid_initial"]
     rows = probes(tmp_path)
     level = float(rows[-1]["level"])
@@ -190,3 +191,17 @@ def test_bad_scene_exits_2_naming_the_key(tmp_path: Path, path: tuple, value, ke
     r = run(tmp_path, sc)
     assert r.returncode == 2
     assert r.stderr.startswith(f"scene.json: {key}: ") and "(got " in r.stderr
+
+
+def test_blow_up_stops_with_status_failed(tmp_path: Path) -> None:
+    # an absurd initial velocity drives dt to zero: the run must stop at once with status failed, exit 1,
+    # the step, time, particle and a hint, and leave readable outputs
+    sc = tank(0.2, 0.4, 0.02, 0.1)
+    sc["fluid"][0]["velocity"] = [1e300, 0.0]
+    r = run(tmp_path, sc)
+    summ = json.loads((tmp_path / "summary.json").read_text())
+    assert r.returncode == 1 and summ["status"] == "failed", (r.returncode, summ["status"])
+    f = summ["failure"]
+    assert f["step"] == 0 and f["time"] == 0.0 and f["particle"] is not None and "cfl" in f["hint"]
+    assert "FAILED" in (tmp_path / "log.txt").read_text()
+    assert len(list(snapshots(tmp_path))) >= 1

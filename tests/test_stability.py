@@ -293,24 +293,147 @@ def test_an_infinite_speed_does_not_hang_the_core(tmp_path):
 
 
 # ------------------------------------------------------------------------------- fluid through a wall
-@pytest.mark.xfail(strict=True, reason="core gap (issue 6): particles slammed at 200 m/s into the floor pass "
-                   "through the repulsive wall and leave the domain (all counted as lost), yet the run "
-                   "'completes'; the core does not stop when fluid crosses a wall")
-def test_fluid_crossing_a_wall_stops_the_run(tmp_path):
-    d = tmp_path / "slam"
-    r = run_core(d, tank(t_end=0.3, velocity=(0.0, -200.0)), timeout=60)
+def _plate_scene(v: float, dx: float = 0.05) -> dict:
+    """Water thrown horizontally at v [m/s] (no gravity, c0 = 10 v) at a one-particle-line plate x = 0.5 m
+    with empty space behind it, like the weir's 2 mm plate."""
+    return scene([[0.1, 0.1], [0.4, 0.1], [0.4, 1.0], [0.1, 1.0]], 1.0, [[[0, 3], [0, 0], [2, 0], [2, 3]],
+                                                                      [[0.5, 0.0], [0.5, 3.0]]],
+                 [-0.2, -0.2, 2.2, 3.2], dx, 0.3, probes=[("p", 0.25)], velocity=(v, 0.0), snapshot_interval=0.005,
+                 physics={"gravity": [0.0, 0.0], "c0": 10.0 * v})
+
+
+def test_a_thin_plate_holds_water_thrown_at_it(tmp_path):
+    """10 m/s into the one-line plate (about the jet speed of the weir at the outlet): snapshots every
+    5 ms, no fluid particle ever past the plate."""
+    d = tmp_path / "plate"
+    r = run_core(d, _plate_scene(10.0), timeout=60)
+    assert r.returncode == 0, r.stdout + r.stderr
+    for t, xy in frames(d):
+        assert not (xy[:, 0] > 0.5).any(), f"t = {t}: {(xy[:, 0] > 0.5).sum()} particles past the plate"
+
+
+@pytest.mark.xfail(strict=True, reason="core gap (issue 6): fluid lying across a wall (a region cut by the "
+                   "plate) is neither refused at input nor stopped: the core has no wall-crossing check")
+def test_fluid_across_a_wall_is_refused_or_stops_the_run(tmp_path):
+    sc = _plate_scene(0.0 + 1.0)
+    sc["fluid"][0]["polygon"] = [[0.3, 0.1], [0.7, 0.1], [0.7, 1.0], [0.3, 1.0]]  # straddles x = 0.5
+    d = tmp_path / "across"
+    r = run_core(d, sc, timeout=60)
+    if r.returncode == 2:  # refused at input, naming the fluid or the wall
+        assert "fluid" in r.stderr or "wall" in r.stderr
+        return
     s = summary(d)
-    assert s["status"] == "failed" and r.returncode == 1
-    assert s["particles"]["lost"] > 0  # it did leak; the diagnosis names it
-    assert "wall" in s["failure"]["hint"]
+    assert r.returncode == 1 and s["status"] == "failed" and "wall" in s["failure"]["hint"]
 
 
-def test_a_moderate_slam_stays_in_the_tank(tmp_path):
-    """The water column thrown down at 5 m/s (a 1.3 m drop) stays inside: no particle below the floor or
-    outside the side walls at any snapshot, none lost."""
-    d = tmp_path / "slam5"
-    r = run_core(d, tank(t_end=0.5, velocity=(0.0, -5.0), snapshot_interval=0.02), timeout=60)
+def test_a_slam_on_the_floor_stays_in_the_tank(tmp_path):
+    """The still-water column thrown down at 5 m/s (a 1.3 m drop) in a tank with 6 m walls: the spray
+    rises, but no particle is ever below the floor or outside the side walls, none is lost, no energy is
+    created. (With 1 m walls the spray leaves over the top and is counted lost: that is not a leak.)"""
+    H, W, top = H_TANK, W_TANK, 6.0
+    sc = scene([[0, 0], [W, 0], [W, H], [0, H]], H, [[[0, top], [0, 0], [W, 0], [W, top]]],
+               [-0.2, -0.2, W + 0.2, top + 0.2], 0.05, 0.5, probes=[("level", W / 2)], velocity=(0.0, -5.0),
+               snapshot_interval=0.02)
+    d = tmp_path / "slam"
+    r = run_core(d, sc, timeout=60)
     assert r.returncode == 0, r.stdout + r.stderr
     assert probes(d)["n_lost"][-1] == 0
     for t, xy in frames(d):
-        assert (xy[:, 1] > 0).all() and (xy[:, 0] > 0).all() and (xy[:, 0] < W_TANK).all(), t
+        assert (xy[:, 1] > 0).all() and (xy[:, 0] > 0).all() and (xy[:, 0] < W).all(), t
+    t, dE, scale = energy(d)
+    e_kin0 = 0.5 * summary(d)["numerics"]["mass"] * probes(d)["n_fluid"][0] * 25.0  # [J/m] at 5 m/s
+    assert dE.max() <= 0.01 * (scale + e_kin0)
+
+
+# ------------------------------------------------------------------------------------ the weir's edges
+def _weir(tmp_path: Path, name: str, *args: str) -> Path:
+    out = tmp_path / name
+    r = subprocess.run([sys.executable, "-m", "sph", "weir", *args, "--domain", "trim", "--threads", "1", "--quiet",
+                        "-o", str(out)], cwd=REPO, capture_output=True, text=True, timeout=1800,
+                       env={**os.environ, "SPH_CORE": str(CORE)})
+    assert r.returncode == 0, r.stdout + r.stderr
+    return out
+
+
+def _weir_physical(d: Path) -> dict:
+    """Checks every weir run must pass; returns the last head and the removed count."""
+    import pyvista as pv
+
+    sc = json.loads((d / "scene.json").read_text())
+    p = probes(d)
+    s = summary(d)
+    assert s["status"] in ("completed", "steady")
+    assert p["n_lost"][-1] == 0  # nothing leaves but through the outlet
+    n, inj, rem, lost = p["n_fluid"], p["n_injected"], p["n_removed"], p["n_lost"]
+    assert np.array_equal(n - n[0], (inj - inj[0]) - (rem - rem[0]) - (lost - lost[0]))
+    y_top = sc["domain"][3]
+    y_down = sc["outlets"][0]["box"][3]
+    inl = sc["inlets"][0]
+    v_in = inl["q"] / math.dist(inl["p0"], inl["p1"])
+    v_bound = 1.3 * (math.sqrt(2 * G * (y_top - y_down)) + v_in)  # free fall from the top, plus the inflow
+    assert p["vmax"].max() < v_bound, (p["vmax"].max(), v_bound)
+    late = p["t"] > 0.5
+    assert np.isfinite(p["head"][late]).all() and (p["head"][late] > 0).all() and (p["head"][late] < y_top).all()
+    assert p["rho_err"][late].max() < 0.1
+    # the ventilated pocket under the nappe stays dry (no fluid hugging the downstream face)
+    m = pv.read(sorted((d / "snapshots").glob("particles_*.vtp"))[-1])
+    kind = np.asarray(m.point_data["kind"]).ravel()
+    xy = np.asarray(m.points)[kind == 0, :2]
+    pocket = (xy[:, 0] > 0.002) & (xy[:, 0] < 0.1) & (xy[:, 1] < -0.3) & (xy[:, 1] > y_down)
+    assert not pocket.any(), xy[pocket]
+    return {"head": float(p["head"][-1]), "removed": int(rem[-1]), "vmax": float(p["vmax"].max())}
+
+
+@pytest.mark.parametrize("Q", [0.056, 0.2])
+def test_weir_from_the_lowest_to_above_the_highest_discharge(tmp_path, Q):
+    """56 l/s (the paper's lowest) and 200 l/s (above its 156 l/s), coarse (dx 0.08 m), 2.5 s: a jet forms
+    and reaches the outlet, no particle is lost, speeds stay below free fall from the top of the domain,
+    the head stays finite and positive."""
+    r = _weir_physical(_weir(tmp_path, f"q{Q}", "--Q", str(Q), "--z", "3.0", "--dx", "0.08", "--t-end", "2.5",
+                             "--fixed"))
+    print(f"Q = {Q}: head at 2.5 s {r['head']:.3f} m, removed {r['removed']}, vmax {r['vmax']:.2f} m/s")
+    assert r["removed"] > 0
+
+
+def test_coarsest_resolution_that_still_gives_a_jet(tmp_path):
+    """dx = 0.16 m (the 156 l/s head is ~3.5 particles deep): still a jet over the crest into the outlet,
+    the nappe's pocket dry, everything physical."""
+    r = _weir_physical(_weir(tmp_path, "dx0.16", "--case", "A2", "--dx", "0.16", "--t-end", "3", "--fixed"))
+    assert r["removed"] > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("Q", [0.056, 0.2])
+def test_weir_extreme_discharges_settle_near_rehbock(tmp_path, Q):
+    """Until the head settles, dx = 0.06 m: within 8 % of Rehbock at the model's P (the trimmed domain's
+    2 m weir); the classical equations sit within a few % of the measurements at 156 l/s."""
+    from compare.reference import WEIR_EQUATIONS
+
+    d = _weir(tmp_path, f"q{Q}", "--Q", str(Q), "--z", "3.0", "--dx", "0.06")
+    _weir_physical(d)
+    s = summary(d)
+    assert s["steady"]["settled"], s["steady"]
+    h = s["steady"]["mean"]
+    hr = WEIR_EQUATIONS[0].head(Q, P=2.0)
+    print(f"Q = {Q}: settled head {h:.4f} m, Rehbock at P = 2 m {hr:.4f} m ({100 * (h - hr) / hr:+.1f} %)")
+    assert h == pytest.approx(hr, rel=0.08)
+
+
+@pytest.mark.slow
+def test_finest_resolution_the_machine_allows(tmp_path):
+    """dx = 0.01 m (the paper's), trimmed domain: the scene resolves and the core takes 20 steps with
+    finite state; reports particles and throughput."""
+    sc_path = tmp_path / "fine" / "scene.json"
+    r = subprocess.run([sys.executable, "-m", "sph", "resolve", str(REPO / "sph" / "scenes" / "weir.toml"), "-o",
+                        str(sc_path), "--set", "numerics.dx=0.01"], cwd=REPO, capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([str(CORE), str(sc_path), "--quiet", "--threads", "2", "--max-steps", "20"],
+                       capture_output=True, text=True, timeout=1200)
+    assert r.returncode == 0, r.stdout + r.stderr
+    s = summary(sc_path.parent)
+    assert s["status"] == "completed" and s["steps"] == 20
+    p = probes(sc_path.parent)
+    assert np.isfinite(p["vmax"]).all() and p["rho_err"].max() < 0.05
+    print(f"dx 0.01 trim: {s['particles']['fluid_initial']} fluid particles, "
+          f"{s['particle_steps_per_s']:.3g} particle-steps/s, dt {s['dt_min']:.3g} s")
