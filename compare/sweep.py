@@ -184,6 +184,8 @@ def cheapest(points: list[Point], metric: str, level: float) -> Point | None:
     ok = []
     for p in points:
         v = getattr(p, metric)
+        if p.kind not in ("measured", "estimated", "paper"):
+            continue
         if v is not None and math.isfinite(v) and abs(v) <= level and p.core_s:
             ok.append(p)
     return min(ok, key=lambda p: p.core_s) if ok else None
@@ -236,6 +238,18 @@ def foam_work(run: Path) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(ts), np.asarray(es)
 
 
+def _foam_clock(run: Path) -> float:
+    """interFoam's last ClockTime [s] (wall) in log.interFoam, 0 if none."""
+    log = Path(run) / "log.interFoam"
+    last = 0.0
+    if log.is_file():
+        for line in log.read_text(errors="replace").splitlines():
+            m = _EXEC_RE.match(line)
+            if m:
+                last = float(m.group(2))
+    return last
+
+
 def _work_at(t: np.ndarray, w: np.ndarray, tq: float) -> float:
     if t.size == 0:
         return math.nan
@@ -270,6 +284,7 @@ def estimate_from_short(short: Point, ref: Point | None, ref_work: tuple[np.ndar
             short.kind = "estimated"
             return short
     if t_settle_floor:
+        t_settle_floor = max(t_settle_floor, tr)  # it had not settled by the time it reached
         ratio = t_settle_floor / tr
         short.estimate = {"method": "short run x (earliest t_settled the steady rule allows / its time): "
                                     "a lower bound", "short_core_s": short.core_s, "short_t": tr,
@@ -438,6 +453,10 @@ def sph_point(run: Path, rung: Rung) -> Point:
     p.wall_s = s.get("wall_time_s")
     p.cpu_s = s.get("cpu_time_s")  # the core's own CPU time (user + sys), when it reports it
     st = s.get("steady") or {}
+    pc = s.get("particles") or {}
+    if pc.get("lost"):
+        p.note = f"{int(pc['lost'])} particles lost" + (f" ({int(pc['crossed_wall'])} through a wall)"
+                                                       if pc.get("crossed_wall") else "")
     if s.get("status") == "failed":
         p.kind = "failed"
         f = s.get("failure") or {}
@@ -449,8 +468,13 @@ def sph_point(run: Path, rung: Rung) -> Point:
         p.core_s = float(p.wall_s) * p.threads * min(frac, 1.0)
         k = int(np.searchsorted(t, p.t_settled))
         p.n = int(n[min(k, n.size - 1)]) if n.size else None
-    elif n.size:
-        p.n = int(n[-1])
+    else:
+        if n.size:
+            p.n = int(n[-1])
+        if p.kind == "unsettled" and p.wall_s and p.threads:
+            p.core_s = float(p.wall_s) * p.threads
+            p.note = "never settled: core-s of the whole run; head averaged over its second half" + \
+                (f"; {p.note}" if p.note else "")
     return p
 
 
@@ -474,7 +498,13 @@ def foam_point(run: Path, rung: Rung) -> Point:
         else:
             frac = p.t_settled / p.t_reached if p.t_reached else 1.0
         p.core_s = float(p.wall_s) * p.threads * min(frac, 1.0)
+    elif p.kind == "unsettled" and p.wall_s:
+        p.core_s = float(p.wall_s) * p.threads
+        p.note = "never settled: core-s of the whole run; head averaged over its second half"
     return p
+
+
+_SCORED: dict = {}  # (run path, max_frames) -> (Analysis, RunScores): each run is analysed once
 
 
 def score_points(points: list[Point], max_frames: int = 40) -> None:
@@ -484,14 +514,18 @@ def score_points(points: list[Point], max_frames: int = 40) -> None:
 
     analyses = {}
     for p in points:
-        if p.kind != "measured" or not p.path:
+        if p.kind not in ("measured", "unsettled") or not p.path:
             continue
+        key = (p.path, max_frames)
         try:
-            a = analyse(read_run(p.path), max_frames=max_frames)
-        except RunError as exc:
-            p.note = (p.note + "; " if p.note else "") + f"not scored: {exc}"
+            if key not in _SCORED:
+                a = analyse(read_run(p.path), max_frames=max_frames)
+                _SCORED[key] = (a, score_run(a))
+            a, s = _SCORED[key]
+        except Exception as exc:  # one unreadable run must not cost the whole sweep its report
+            if "not scored" not in p.note:
+                p.note = (p.note + "; " if p.note else "") + f"not scored: {type(exc).__name__}: {exc}"
             continue
-        s = score_run(a)
         analyses[id(p)] = a
         p.head, p.head_std = s.head, s.head_std
         for r in s.head_refs:
@@ -513,7 +547,11 @@ def score_points(points: list[Point], max_frames: int = 40) -> None:
             other = full or other
         q = min(other, key=lambda q: q.resolution)
         a, b = (analyses[id(p)], analyses[id(q)]) if p.solver == "sph" else (analyses[id(q)], analyses[id(p)])
-        d = profile_distance(a, b)
+        try:
+            d = profile_distance(a, b)
+        except Exception as exc:
+            p.note = (p.note + "; " if p.note else "") + f"no SPH-VOF distance: {exc}"
+            continue
         parts = [(d[w]["rms"], d[w]["n"]) for w in ("upper", "lower") if d[w]["n"] and math.isfinite(d[w]["rms"])]
         if parts:
             p.vof_distance = float(math.sqrt(sum(r * r * n for r, n in parts) / sum(n for _, n in parts)))
@@ -615,7 +653,9 @@ def _eta(msg: str) -> None:
         sys.stderr.flush()
 
 
-def run_ladder(o: Options) -> list[Point]:
+def run_ladder(o: Options, on_point=None) -> list[Point]:
+    """Run (or reuse, or estimate) every rung, coarse first; on_point(points, rungs) after each one (the
+    partial report)."""
     rungs = ladder(o)
     points: list[Point] = []
     works: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -655,6 +695,8 @@ def run_ladder(o: Options) -> list[Point]:
         points.append(p)
         if p.kind == "measured" and p.path:
             works[id(p)] = (sph_work(Path(p.path))[:2] if p.solver == "sph" else foam_work(Path(p.path)))
+        if on_point is not None and i + 1 < len(rungs):
+            on_point(points, rungs)
     return points
 
 
@@ -690,7 +732,7 @@ def _short_point(r: Rung, d: Path, m: dict) -> Point:
         p.n = s.get("cells")
         p.t_reached = float(t[-1]) if t.size else None
         p.core_s = (p.wall_s or 0) * (p.threads or 1)
-        loop = float(e[-1]) if e.size else 0.0
+        loop = _foam_clock(d)  # interFoam's own wall time; the rest (meshing, start) is not scaled
         m.setdefault("overhead_core_s", max((p.wall_s or 0) - loop, 0.0) * (p.threads or 1))
     p.estimate = {"overhead_core_s": m.get("overhead_core_s", 0.0)}
     return p
@@ -793,6 +835,10 @@ def _figure(points: list[Point], paper: Point, out: Path) -> None:
                 for p in est:
                     ax.annotate(f"{p.resolution:g}", (p.core_s, abs(getattr(p, metric))), fontsize=7,
                                 xytext=(3, -9), textcoords="offset points", color=col)
+            uns = [p for p in ser if p.kind == "unsettled" and getattr(p, metric) is not None]
+            if uns:
+                ax.plot([p.core_s for p in uns], [abs(getattr(p, metric)) for p in uns], "x", color=col, ms=8,
+                        ls="none", label=f"{series} (never settled)")
             nomet = [p for p in ser if p.kind == "estimated" and getattr(p, metric) is None]
             for p in nomet:  # cost known (estimated), accuracy unknown: a tick on the cost axis
                 ax.axvline(p.core_s, color=col, ls=(0, (1, 4)), lw=0.8)
@@ -826,10 +872,13 @@ def _rows(points: list[Point]) -> tuple[list[str], list[list[str]]]:
         note = p.note
         if p.estimate and p.kind == "estimated":
             e = p.estimate
-            ref = Path(e["reference"]).name if e.get("reference") else "no reference"
+            if e.get("reference"):
+                why = (f"work ratio of {Path(e['reference']).name} up to its t_settled = "
+                       f"{e.get('reference_t_settled', 0):.3g} s")
+            else:
+                why = f"earliest t_settled the rule allows, {e.get('reference_t_settled', 0):.3g} s: a lower bound"
             note = (f"short run: {e.get('short_core_s', 0):.0f} core-s to t = {e.get('short_t', 0):.3g} s, x "
-                    f"{e.get('work_ratio', 0):.3g} (work ratio of {ref} to t_settled = "
-                    f"{e.get('reference_t_settled', 0):.3g} s)" + (f"; {e['note']}" if e.get("note") else "")
+                    f"{e.get('work_ratio', 0):.3g} ({why})" + (f"; {e['note']}" if e.get("note") else "")
                     + (f"; {note}" if note else ""))
         rows.append([p.series if p.solver != "paper" else "paper (SPH full)", f"{p.resolution:g}", _kind_label(p),
                      _fmt(p.n, "{:,}"), _fmt(p.core_s, "{:,.0f}"), _fmt(p.wall_s, "{:.0f}"), _fmt(p.cpu_s, "{:.0f}"),
@@ -842,8 +891,8 @@ def _cheapest_rows(points: list[Point]) -> tuple[list[str], list[list[str]]]:
     header = ["series", "target", "cheapest run", "core-s", "kind", "value"]
     rows = []
     series = sorted({p.series for p in points if p.solver != "paper"})
-    targets = [("err_measured", lv, f"|head error vs measured| <= {100 * lv:g}%") for lv in HEAD_LEVELS] + \
-              [("err_rehbock", lv, f"|head error vs Rehbock| <= {100 * lv:g}%") for lv in HEAD_LEVELS] + \
+    targets = [("err_measured", lv, f"head within {100 * lv:g}% of measured") for lv in HEAD_LEVELS] + \
+              [("err_rehbock", lv, f"head within {100 * lv:g}% of Rehbock") for lv in HEAD_LEVELS] + \
               [("nappe_rms", lv, f"nappe RMS <= {lv:g}") for lv in NAPPE_LEVELS]
     for s in series + ["paper (SPH full)"]:
         pts = [p for p in points
@@ -910,6 +959,8 @@ def write_sweep_report(points: list[Point], out: Path, case: str, fits: dict | N
                  f"note); an estimated run's head, when shown, comes from the fitted convergence law, not "
                  f"from a run. The paper's point: ~24 h on 6 cores = {PAPER_CORE_S:,} core-s, dx = 0.01 m, "
                  f"full domain, its SPH head for {case}.")
+        if meta and meta.get("partial"):
+            intro = f"PARTIAL: {meta['partial']}; the sweep is still running. " + intro
         if meta and meta.get("load"):
             intro += (f" The machine was shared while the sweep ran (load average {meta['load']}); wall "
                       f"times, hence core-seconds, include that contention; CPU [s] is the CPU time the "
@@ -1049,8 +1100,17 @@ def main(argv: list[str] | None = None) -> int:
         o = Options(a.case, solvers, scenes, sph_dx, foam_cell, a.budget_s, a.short_s, a.reuse, not a.no_run,
                     a.runs_dir if a.runs_dir.is_absolute() else Path.cwd() / a.runs_dir,
                     tuple(p if p.is_absolute() else Path.cwd() / p for p in a.reuse_from), a.threads, a.max_frames)
+        def partial(pts: list[Point], rungs: list[Rung]) -> None:
+            try:
+                score_points(pts, a.max_frames)
+                fits = apply_fits(pts)
+                write_sweep_report(pts, a.out, a.case, fits,
+                                   {**meta, "partial": f"{len(pts)} of {len(rungs)} rungs done"})
+            except Exception as exc:  # a partial report is a convenience: never stop the ladder for it
+                print(f"compare sweep: partial report not written ({type(exc).__name__}: {exc})", file=sys.stderr)
+
         try:
-            points = run_ladder(o)
+            points = run_ladder(o, partial)
         except KeyboardInterrupt:
             print("\ncompare sweep: interrupted; nothing written", file=sys.stderr)
             return 130

@@ -56,7 +56,10 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--dx", type=float, default=None, metavar="m", help="particle spacing (default 0.04)")
     w.add_argument("--domain", choices=("full", "trim"), default=None, help="the paper's domain or the trimmed one")
     w.add_argument("--t-end", type=float, default=None, metavar="s", help="simulated time (default 30 s)")
-    w.add_argument("--fixed", dest="steady", action="store_false", default=True,
+    g = w.add_mutually_exclusive_group()
+    g.add_argument("--until-steady", dest="steady", action="store_true", default=True,
+                   help="stop when the head settles (the default)")
+    g.add_argument("--fixed", dest="steady", action="store_false",
                    help="run the whole t_end instead of stopping when the head settles")
     w.add_argument("--scene", type=Path, default=WEIR_SCENE, help="weir scene file (default: %(default)s)")
     w.add_argument("-o", "--out", type=Path, metavar="RUN",

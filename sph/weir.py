@@ -54,7 +54,8 @@ class Built:
 
 
 def read_geo(path: str | os.PathLike, overrides: dict[str, float] | None = None,
-             scene_file: str | os.PathLike = "<scene>", key: str = "weir.geometry") -> Geometry:
+             scene_file: str | os.PathLike = "<scene>", key: str = "weir.geometry",
+             geo_key: str = "weir.*.geo") -> Geometry:
     """Open a .geo with ``-setnumber`` overrides and read its parameters and physical curves.
 
     gmsh keeps ``-setnumber`` values for the life of the process (``finalize`` and ``onelab.clear`` do not
@@ -78,7 +79,7 @@ def read_geo(path: str | os.PathLike, overrides: dict[str, float] | None = None,
     params = d["params"]
     unknown = [k for k in overrides if k not in params]
     if unknown:
-        raise SceneError(scene_file, f"weir.*.geo.{unknown[0]}",
+        raise SceneError(scene_file, f"{geo_key}.{unknown[0]}",
                          f"not a parameter of {path.name}; known: " + ", ".join(sorted(params)), overrides[unknown[0]])
     curves = {n: [(tuple(a), tuple(b)) for a, b in segs] for n, segs in d["curves"].items()}
     missing = [g for g in GROUPS if g not in curves]
@@ -205,8 +206,9 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     if not geo_path.is_absolute():
         geo_path = REPO / geo_path
     dom = w["domain"]
-    full = read_geo(geo_path, w.get("full", {}).get("geo", {}), scene_file)
-    geo = full if dom == "full" else read_geo(geo_path, w.get("trim", {}).get("geo", {}), scene_file)
+    full = read_geo(geo_path, w.get("full", {}).get("geo", {}), scene_file, geo_key="weir.full.geo")
+    geo = full if dom == "full" else read_geo(geo_path, w.get("trim", {}).get("geo", {}), scene_file,
+                                              geo_key="weir.trim.geo")
     prm = geo.params
     width = prm["width"]  # [m] flume width: a 2D run carries q = Q / width
     q = Q / width  # [m^2/s]
@@ -232,7 +234,7 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
                          f"the top ({y_top:g} m)", top_in)
     x_gauge = prm["x_gauge"]
     if not (x_in < x_gauge < x_face):
-        raise SceneError(scene_file, "weir.*.geo.x_gauge", "the gauge must lie in the reservoir", x_gauge)
+        raise SceneError(scene_file, f"weir.{dom}.geo.x_gauge", "the gauge must lie in the reservoir", x_gauge)
 
     fluid = [{"name": "reservoir",
               "polygon": [[x_in, y_floor], [x_face, y_floor], [x_face, level], [x_in, level]],

@@ -1,7 +1,9 @@
 """compare on the real runs under runs/ (read end to end), skipped with a reason while none exists.
 
-Looks for the smallest completed run of each solver (a summary.json in runs/sph/* or runs/foam/*; another
+Looks for the smallest completed run of each solver (a summary.json in runs/{sph,foam}/* or
+runs/*/{sph,foam}/*, e.g. the sweep's; another
 root with COMPARE_RUNS=DIR); reads it, analyses two frames of its window and scores it."""
+import json
 import math
 import os
 from pathlib import Path
@@ -16,8 +18,17 @@ from compare.scores import score_run
 RUNS = Path(os.environ.get("COMPARE_RUNS", Path(__file__).resolve().parents[1] / "runs"))
 
 
+def _finished(summary: Path) -> bool:
+    """A run that ended normally (not 'failed' or 'interrupted'), its summary readable."""
+    try:
+        return json.loads(summary.read_text()).get("status") not in ("failed", "interrupted")
+    except (OSError, ValueError):
+        return False
+
+
 def _smallest(solver_dir: str) -> Path | None:
-    cands = [p.parent for p in (RUNS / solver_dir).glob("*/summary.json")]
+    cands = [p.parent for pat in (f"{solver_dir}/*/summary.json", f"*/{solver_dir}/*/summary.json")
+             for p in RUNS.glob(pat) if _finished(p)]  # runs/sph/NAME, and runs/sweep/sph/NAME
     if not cands:
         return None
     return min(cands, key=lambda p: sum(f.stat().st_size for f in p.rglob("*") if f.is_file()))
@@ -27,7 +38,8 @@ def _smallest(solver_dir: str) -> Path | None:
 def test_a_real_run_reads_end_to_end(solver_dir, solver):
     path = _smallest(solver_dir)
     if path is None:
-        pytest.skip(f"no {solver} run yet: no {RUNS / solver_dir}/*/summary.json (make run-{solver_dir})")
+        pytest.skip(f"no finished {solver} run yet: no {RUNS / solver_dir}/*/summary.json "
+                    f"(make run-{solver_dir})")
     try:
         run = read_run(path)
     except RunError as exc:

@@ -187,7 +187,7 @@ def test_estimates_are_marked_in_table_json_and_plot(tmp_path, synthetic_sweep):
     row = next(line for line in md.splitlines() if line.startswith("| SPH trim | 0.01 |"))
     assert "ESTIMATE" in row and "80,000" in row
     # the head error the fit gives at dx = 0.01 makes it the cheapest SPH trim run within 2 % (-1.8 %), marked
-    one = next(r for r in data2["cheapest"] if r["series"] == "SPH trim" and r["target"].endswith("vs measured| <= 2%"))
+    one = next(r for r in data2["cheapest"] if r["series"] == "SPH trim" and r["target"] == "head within 2% of measured")
     assert one["cheapest run"] == "dx = 0.01 m" and "ESTIMATE" in one["kind"]
 
 

@@ -281,15 +281,24 @@ def test_the_failure_message_is_on_stderr(tmp_path):
     assert "FAILED" in r.stderr
 
 
-@pytest.mark.xfail(strict=True, reason="core gap (issue 6): an infinite velocity (1e155 m/s, |v|^2 overflows) "
-                   "makes dt = 0 and the core loops forever at t = 0 instead of failing; sim_timestep needs a "
-                   "non-finite / dt-collapse check")
 def test_an_infinite_speed_does_not_hang_the_core(tmp_path):
+    """1e155 m/s: |v|^2 overflows and the time step would be 0 (the core used to loop for ever at t = 0):
+    it must stop at once with status failed."""
     try:
         r = run_core(tmp_path / "inf", tank(t_end=0.1, velocity=(1e155, 0.0)), timeout=20)
     except subprocess.TimeoutExpired:
         pytest.fail("the core hung (dt = 0) for 20 s")
     assert r.returncode == 1 and summary(tmp_path / "inf")["status"] == "failed"
+
+
+@pytest.mark.xfail(strict=True, reason="core gap (issue 6): when the time step collapses the failure names "
+                   "particle 0 at (0, 0), which is not where any particle was; it should name the offending "
+                   "(fastest or non-finite) particle and its last finite position, or null")
+def test_the_failure_names_where_the_particle_was(tmp_path):
+    d = tmp_path / "nan"
+    run_core(d, tank(t_end=0.5, velocity=(1e300, 0.0)), timeout=30)
+    f = summary(d)["failure"]
+    assert 0 < f["x"] < W_TANK and 0 < f["y"] < H_TANK  # every particle started inside the water
 
 
 # ------------------------------------------------------------------------------- fluid through a wall
@@ -363,7 +372,10 @@ def _weir_physical(d: Path) -> dict:
     p = probes(d)
     s = summary(d)
     assert s["status"] in ("completed", "steady")
-    assert p["n_lost"][-1] == 0  # nothing leaves but through the outlet
+    warn = [ln for ln in (d / "log.txt").read_text().splitlines() if "crossed wall" in ln]
+    # nothing leaves but through the outlet (the core removes a particle that crossed a wall and counts it
+    # lost; summary.json particles.crossed_wall, the first one in log.txt)
+    assert p["n_lost"][-1] == 0, (s["particles"], warn[:1])
     n, inj, rem, lost = p["n_fluid"], p["n_injected"], p["n_removed"], p["n_lost"]
     assert np.array_equal(n - n[0], (inj - inj[0]) - (rem - rem[0]) - (lost - lost[0]))
     y_top = sc["domain"][3]

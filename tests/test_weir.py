@@ -92,7 +92,7 @@ def test_cases_and_bad_weir_keys(tmp_path):
     assert r["inlets"][0]["q"] == pytest.approx(0.089 / 0.2)
     with pytest.raises(S.SceneError, match=r"weir\.case: no such case"):
         _resolve('weir.case="C9"')
-    with pytest.raises(S.SceneError, match=r"weir\.\*\.geo\.Lres: not a parameter of weir\.geo"):
+    with pytest.raises(S.SceneError, match=r"weir\.trim\.geo\.Lres: not a parameter of weir\.geo"):
         _resolve("weir.trim.geo.Lres=2.0")
     with pytest.raises(S.SceneError, match=r"weir\.z: initial level"):
         _resolve("weir.z=9.0")
@@ -137,3 +137,19 @@ def test_inflow_flux_and_outflow(tmp_path):
     assert p["n_lost"][-1] == 0
     # bookkeeping: fluid count change = injected - removed - lost
     assert p["n_fluid"][-1] - p["n_fluid"][0] == (ninj[-1] - ninj[0]) - (p["n_removed"][-1] - p["n_removed"][0])
+
+
+def test_weir_cli_without_core_creates_nothing(tmp_path):
+    run = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "sph", "weir", "--case", "B1", "-o", str(run)], cwd=REPO,
+                       capture_output=True, text=True, env={**os.environ, "SPH_CORE": str(tmp_path / "no_core")})
+    assert r.returncode == 2 and "make build/sph" in r.stderr
+    assert not run.exists()
+    r = subprocess.run([sys.executable, "-m", "sph", "weir", "--case", "Z9", "-o", str(run)], cwd=REPO,
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "weir.case: no such case" in r.stderr and not run.exists()
+
+
+def test_weir_help():
+    r = subprocess.run([sys.executable, "-m", "sph", "weir", "--help"], cwd=REPO, capture_output=True, text=True)
+    assert r.returncode == 0 and "--until-steady" in r.stdout and "--fixed" in r.stdout
