@@ -180,7 +180,8 @@ class Parameters:
         if self.z <= self.P / 2:
             bad("z", f"must keep the gauge column bottom (-P/2) and the inlet wet (> P/2 = {self.P / 2})")
         if not self.y_down < self.y_vent_bottom <= self.y_vent_top < 0:
-            bad("y_vent_bottom", f"need y_down < y_vent_bottom <= y_vent_top < 0 (y_vent_top = {self.y_vent_top})")
+            bad("y_vent_bottom",
+                f"need y_down < y_vent_bottom <= y_vent_top < 0 (y_vent_top = {self.y_vent_top})")
         if self.lc_far < self.lc:
             bad("lc_far", f"must be >= lc = {self.lc}")
         if self.lc > self.y_top / 4:

@@ -191,6 +191,9 @@ SCHEMA: tuple[Key, ...] = (
         allowed=("full", "trim")),
     Key("weir.inflow_top", "float", "m", 0.0,
         "top of the inflow segment (elevation above the crest); a wall closes the upstream end above it"),
+    Key("weir.inflow_level", "float", "m", _AUTO,
+        "level above the crest for the hydrostatic density of the injected particles (default: the initial "
+        "level z - P; the core keeps it fixed, sph/WEIR.md)"),
     Key("weir.full", "table", "", {}, "the full domain"),
     Key("weir.full.geo", "table", "", {}, "gmsh -setnumber overrides of the .geo parameters"),
     Key("weir.full.geo.*", "float", "m", None, "a .geo parameter (P, L_res, t_plate, x_down, y_down, ...)"),

@@ -257,7 +257,7 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     # round(height / dx) particles per layer moving at q / height, so the injected flux is exactly q
     top_in = round(y_floor + max(1, round((top_in - y_floor) / dx)) * dx, 12)
     inlets = [{"name": "inlet", "p0": [x_in, y_floor], "p1": [x_in, top_in],
-               "normal": [n[0] / ln, n[1] / ln], "q": q, "free_surface": max(level, top_in)}]
+               "normal": [n[0] / ln, n[1] / ln], "q": q, "free_surface": max(w.get("inflow_level", level), top_in)}]
     if top_in < y_top:  # the upstream end above the inflow segment is closed
         walls.append({"name": "inlet_cap", "polyline": [[x_in, y_top], [x_in, top_in]]})
     xs = [p[0] for p in outlet_line]
