@@ -25,12 +25,12 @@ def test_cubic_spline_integrates_to_one_and_is_continuous():
 
 
 def test_the_papers_printed_eq12_is_neither_normalised_nor_continuous():
-    """Eq. 12 as printed, (2 - q)^3 without 1/6: it jumps at q = 1 and integrates to about 2.3, not 1."""
+    """Eq. 12 as printed, (2 - q)^3 without 1/6: it jumps at q = 1 and integrates to 29/14 = 2.07, not 1."""
     def printed(q, h):
         a = 15 / (7 * math.pi * h * h)
         return a * np.where(q < 1, 2 / 3 - q * q + 0.5 * q ** 3, np.where(q <= 2, (2 - q) ** 3, 0.0))
     assert printed(1 - 1e-9, 1.0) != pytest.approx(printed(1 + 1e-9, 1.0), rel=0.1)
-    assert _integral_2d(printed, 1.0) > 2.0
+    assert _integral_2d(printed, 1.0) == pytest.approx(29 / 14, rel=2e-3)
 
 
 def _lattice(dx, top, x0=-0.6, x1=0.6, depth=0.5, shape=None):
