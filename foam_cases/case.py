@@ -141,7 +141,7 @@ class Parameters:
     sigma: float = 0.07
     g: float = 9.81
     endTime: float = 30.0
-    writeInterval: float = 5.0
+    writeInterval: float = 0.5
     probeInterval: float = 0.05
     maxCo: float = 0.9
     maxAlphaCo: float = 0.9
