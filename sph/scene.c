@@ -280,6 +280,7 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
             in->q = num(&c, e, "q", p, 0.0, 1e4, 1, 0.0);
             snprintf(p, sizeof p, "inlets[%d].free_surface", i);
             in->free_surface = num(&c, e, "free_surface", p, -1e6, 1e6, 1, 0.0);
+            in->level = in->free_surface;
             if (c.bad) break;
             double L = hypot(in->p1[0] - in->p0[0], in->p1[1] - in->p0[1]);
             double nn = hypot(in->normal[0], in->normal[1]);

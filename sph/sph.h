@@ -33,7 +33,8 @@ typedef struct {
     double p0[2], p1[2]; /* segment ends [m] */
     double normal[2];    /* unit normal into the domain [-] */
     double q;            /* flux per unit width [m^2/s] */
-    double free_surface; /* [m] for the hydrostatic density of the buffer */
+    double free_surface; /* [m] initial level for the hydrostatic density of the buffer */
+    double level;        /* [m] current level beside the inlet (tracked each step, openbc.c) */
     double speed;        /* q / |p1 - p0| [m/s] */
     int nlayers;         /* buffer layers behind the segment */
 } Inlet;

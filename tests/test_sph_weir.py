@@ -1,6 +1,6 @@
-"""The CI regression of the SPH weir: a coarse run of the trimmed weir at 156 l/s (the scene's preset,
-dx = 0.04 m, started from a level near the head, z = 3.35 m, to shorten the spin-up) must settle within 3 %
-of the measured 0.565 m head, keep its particle books balanced and leak no particle into a wall."""
+"""The CI regression of the SPH weir: `make run-sph`'s default run, the paper's A2 (156 l/s, z = 3.0 m) on the
+trimmed weir at dx = 0.04 m with the scene's preset, must settle within 3 % of the measured 0.565 m head, keep
+its particle books balanced and leak no particle into a wall."""
 from __future__ import annotations
 
 import json
@@ -19,8 +19,8 @@ REPO = Path(__file__).resolve().parent.parent
 SCENE = REPO / "sph" / "scenes" / "weir.toml"
 CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))
 H_MEASURED = 0.565  # [m] at 156 l/s, 1.5 m upstream (Lodomez et al. 2014, Sect. 4)
-DX = 0.04           # [m] coarse: about 2-4 minutes on two cores (0.06 m settles only 3.0 % low: too close)
-Z_START = 3.35      # [m] initial depth: a level 0.55 m above the crest (sph/WEIR.md, spin-up)
+DX = 0.04           # [m] coarse: about 2.5 minutes on one thread (one thread: two spinning OpenMP threads crawl on a busy machine)
+Z_START = 3.0       # [m] initial depth above the reservoir floor: Table 1's A2
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +30,7 @@ def weir_run(tmp_path_factory):
     run = tmp_path_factory.mktemp("sph_weir") / "run"
     r = subprocess.run([sys.executable, "-m", "sph", "weir", "--Q", "0.156", "--z", str(Z_START), "--dx", str(DX),
                         "--domain", "trim",
-                        "--threads", "2", "--quiet", "-o", str(run)], cwd=REPO, capture_output=True, text=True,
+                        "--threads", "1", "--quiet", "-o", str(run)], cwd=REPO, capture_output=True, text=True,
                        env={**os.environ, "SPH_CORE": str(CORE)})
     assert r.returncode == 0, r.stderr + r.stdout
     return run, r.stdout
