@@ -90,7 +90,26 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{out}: {s['status']}, {s['cells']} cells, {s['wall_time_s']:.0f} s wall, head {head}"
           + (f", measured {s['head_measured']} m" if s["head_measured"] else "")
           + (f", mass balance error {100 * mb:.2f} %" if mb is not None else ""))
+    if s["status"] != "ok":
+        _diagnose(Path(out), s)
     return 0 if s["status"] == "ok" else 1
+
+
+def _diagnose(run_dir: Path, s: dict) -> None:
+    """Say on stderr which application stopped the run, at what simulated time, and where its log is."""
+    logs = [f for f in run_dir.glob("log.*") if f.name != "log.Allrun"]
+    last = max(logs, key=lambda f: f.stat().st_mtime) if logs else run_dir / "log.Allrun"
+    app = last.name.removeprefix("log.") if logs else "Allrun"
+    t = None
+    try:
+        for line in last.read_text(errors="replace").splitlines():
+            if line.startswith("Time = "):
+                t = line.split("=", 1)[1].strip()
+    except OSError:
+        pass
+    when = f" at simulated time {t} s" if t else ""
+    print(f"foam_cases: {run_dir}: {app} {s['status']}{when}; see {last} (and {run_dir}/log.Allrun)",
+          file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -70,13 +70,22 @@ static int advance(Sim *s, double f, int save)
     return bad;
 }
 
+/* The particle to blame for a failed step: the first non-finite one, else (a time step driven to zero) the
+ * fastest fluid particle. */
 static int first_bad(const Particles *P)
 {
     for (int i = 0; i < P->n; i++)
         if (!(isfinite(P->x[i]) && isfinite(P->y[i]) && isfinite(P->vx[i]) && isfinite(P->vy[i]) &&
               isfinite(P->rho[i])))
             return i;
-    return 0;
+    int imax = 0;
+    double v2max = -1.0;
+    for (int i = 0; i < P->n; i++) {
+        if (P->kind[i] != KIND_FLUID) continue;
+        const double v2 = fabs(P->vx[i]) + fabs(P->vy[i]); /* |v|_1: no overflow where |v|^2 would */
+        if (v2 > v2max) v2max = v2, imax = i;
+    }
+    return imax;
 }
 
 /* the fluid particle with the largest |a| + |v| / dt-scale: the one that drove dt to zero */

@@ -166,8 +166,17 @@ static int write_summary(const char *dir, const Sim *s, const char *status, cons
         cJSON_AddNumberToObject(f, "time", s->t);
         if (fail_index >= 0 && fail_index < s->P.n) {
             cJSON_AddNumberToObject(f, "particle", (double)s->P.id[fail_index]);
-            cJSON_AddNumberToObject(f, "x", isfinite(s->P.x0[fail_index]) ? s->P.x0[fail_index] : 0.0);
-            cJSON_AddNumberToObject(f, "y", isfinite(s->P.y0[fail_index]) ? s->P.y0[fail_index] : 0.0);
+            /* where it was: its current position if finite, else the start of the failed step, else null */
+            const int i = fail_index;
+            const int cur = isfinite(s->P.x[i]) && isfinite(s->P.y[i]);
+            const int old = isfinite(s->P.x0[i]) && isfinite(s->P.y0[i]) && s->step > 0;
+            if (cur || old) {
+                cJSON_AddNumberToObject(f, "x", cur ? s->P.x[i] : s->P.x0[i]);
+                cJSON_AddNumberToObject(f, "y", cur ? s->P.y[i] : s->P.y0[i]);
+            } else {
+                cJSON_AddNullToObject(f, "x");
+                cJSON_AddNullToObject(f, "y");
+            }
         } else {
             cJSON_AddNullToObject(f, "particle");
         }
@@ -316,6 +325,9 @@ int sim_run(const char *scene_path, const RunOptions *opt)
                    "or raise physics.c0 (or physics.c0_vmax), check the scene for overlapping particles";
             logmsg(s, "\nsph: FAILED at step %ld, t = %g s: particle id %lld (index %d); %s\n",
                    s->step, s->t, (long long)s->P.id[fail_index], fail_index, hint);
+            fprintf(stderr, "sph: %s/scene.json: FAILED at step %ld, t = %g s, particle id %lld at (%g, %g) m; %s\n",
+                    dir, s->step, s->t, (long long)s->P.id[fail_index], s->P.x[fail_index], s->P.y[fail_index],
+                    hint);
             break;
         }
         if (tty) {

@@ -273,8 +273,6 @@ def test_a_non_finite_particle_stops_the_run_with_step_time_particle_and_hint(tm
     assert p["t"].size >= 1
 
 
-@pytest.mark.xfail(strict=True, reason="core gap (issue 6): the failure message goes to stdout (logmsg), not "
-                   "stderr; sph/run.c should also print it with fprintf(stderr, ...)")
 def test_the_failure_message_is_on_stderr(tmp_path):
     r = run_core(tmp_path / "nan", tank(t_end=0.5, velocity=(1e300, 0.0)), timeout=30)
     assert r.returncode == 1
@@ -291,9 +289,6 @@ def test_an_infinite_speed_does_not_hang_the_core(tmp_path):
     assert r.returncode == 1 and summary(tmp_path / "inf")["status"] == "failed"
 
 
-@pytest.mark.xfail(strict=True, reason="core gap (issue 6): when the time step collapses the failure names "
-                   "particle 0 at (0, 0), which is not where any particle was; it should name the offending "
-                   "(fastest or non-finite) particle and its last finite position, or null")
 def test_the_failure_names_where_the_particle_was(tmp_path):
     d = tmp_path / "nan"
     run_core(d, tank(t_end=0.5, velocity=(1e300, 0.0)), timeout=30)

@@ -82,9 +82,6 @@ def test_an_interfoam_crash_is_caught_and_reported(tmp_path):
     assert (out / "case.foam").exists()
 
 
-@pytest.mark.xfail(strict=True, reason="driver gap (issue 6): on an interFoam failure foam_cases prints only "
-                   "'RUN: failed, ...' on stdout; it should say on stderr which application failed, at what "
-                   "simulated time, and point to RUN/log.interFoam")
 def test_an_interfoam_crash_is_diagnosed_on_stderr(tmp_path):
     real = shutil.which("interFoam")
     fake = tmp_path / "bin"
