@@ -66,7 +66,7 @@ report: build/sph .venv/.installed  ## the main job: coarse SPH + coarse OpenFOA
 	$(PY) -m compare runs/sph/A2-dx0.04-trim runs/foam/A2-cell0.04 -o $(OUT)
 
 sweep: build/sph .venv/.installed  ## speed-accuracy ladder of both solvers, and its report page
-	$(PY) -m compare sweep -o reports/sweep
+	$(PY) -m compare sweep --threads $(THREADS) -o reports/sweep
 
 bench: build/sph  ## SPH throughput (particle-steps/s per thread count, 2-thread speed-up); not a test
 	$(PY) -m sph bench
