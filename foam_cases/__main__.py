@@ -61,8 +61,9 @@ def main(argv: list[str] | None = None) -> int:
         if Q > 0:
             z, U0 = rehbock_start(Q)["z"], rehbock_start(Q)["U0"]
         name = (args.case if Q == Q0 else f"Q{Q * 1000:g}") + "-rehbock"
-    # fields about every 5 s, and always at the end time (reconstructPar needs a time to reconstruct)
-    write = args.t_end / max(1, round(args.t_end / 5.0)) if args.t_end > 0 else 5.0
+    # fields about every 0.5 s (several frames per settled window for the report's envelope), and always at
+    # the end time (reconstructPar needs a time to reconstruct)
+    write = args.t_end / max(1, round(args.t_end / 0.5)) if args.t_end > 0 else 0.5
     kw = dict(Q=Q, z=z, U0=U0, endTime=args.t_end, writeInterval=write, nProcs=args.np, L_res=args.L_res,
               grow=args.grow)
     if args.y_down is not None:
