@@ -117,7 +117,7 @@ def test_inflow_flux_and_outflow(tmp_path):
           "weir.trim.geo.y_down=-0.3", "weir.trim.geo.x_gauge=-0.5", "weir.trim.geo.x_down=0.6",
           "weir.trim.geo.y_top=0.4", "weir.Q=0.01", "weir.z=2.85", "weir.inflow_top=-0.36", "numerics.dx=0.02",
           "run.t_end=2.0", "run.snapshot_interval=1.0", "run.probe_interval=0.01"]
-    r = subprocess.run([sys.executable, "-m", "sph", "run", str(SCENE), "-o", str(run), "--quiet",
+    r = subprocess.run([sys.executable, "-m", "sph", "run", str(SCENE), "-o", str(run), "--quiet", "--threads", "1",
                         *[a for o in ov for a in ("--set", o)]], cwd=REPO, capture_output=True, text=True,
                        env={**os.environ, "SPH_CORE": str(CORE)})
     assert r.returncode == 0, r.stderr
