@@ -110,117 +110,41 @@ static void make_ctx(Sim *s, PairCtx *k)
     k->inv = 1.0 / s->cl.size;
 }
 
-#define FL_NAME_I pair_cubic
-#define FL_NAME forces_cubic
 #define FL_F cubic_F3
+#define FL_SUFFIX cubic
 #define FL_LAMINAR 0
 #define FL_DELTA 0
-#include "forces_loop.h"
-#define FL_SYM sym_cubic
-#define FL_SYM_I sympair_cubic
-#include "forces_pairs.h"
-#undef FL_SYM
-#undef FL_SYM_I
-#undef FL_NAME
-#undef FL_NAME_I
-#undef FL_LAMINAR
-#undef FL_DELTA
-#define FL_NAME_I pair_cubic_delta
-#define FL_NAME forces_cubic_delta
+#include "forces_instance.h"
+#define FL_SUFFIX cubic_delta
 #define FL_LAMINAR 0
 #define FL_DELTA 1
-#include "forces_loop.h"
-#define FL_SYM sym_cubic_delta
-#define FL_SYM_I sympair_cubic_delta
-#include "forces_pairs.h"
-#undef FL_SYM
-#undef FL_SYM_I
-#undef FL_NAME
-#undef FL_NAME_I
-#undef FL_LAMINAR
-#undef FL_DELTA
-#define FL_NAME_I pair_cubic_lam
-#define FL_NAME forces_cubic_lam
+#include "forces_instance.h"
+#define FL_SUFFIX cubic_lam
 #define FL_LAMINAR 1
 #define FL_DELTA 0
-#include "forces_loop.h"
-#define FL_SYM sym_cubic_lam
-#define FL_SYM_I sympair_cubic_lam
-#include "forces_pairs.h"
-#undef FL_SYM
-#undef FL_SYM_I
-#undef FL_NAME
-#undef FL_NAME_I
-#undef FL_LAMINAR
-#undef FL_DELTA
-#define FL_NAME_I pair_cubic_lam_delta
-#define FL_NAME forces_cubic_lam_delta
+#include "forces_instance.h"
+#define FL_SUFFIX cubic_lam_delta
 #define FL_LAMINAR 1
 #define FL_DELTA 1
-#include "forces_loop.h"
-#define FL_SYM sym_cubic_lam_delta
-#define FL_SYM_I sympair_cubic_lam_delta
-#include "forces_pairs.h"
-#undef FL_SYM
-#undef FL_SYM_I
-#undef FL_NAME
-#undef FL_NAME_I
-#undef FL_LAMINAR
-#undef FL_DELTA
+#include "forces_instance.h"
 #undef FL_F
 #define FL_F wendland_F3
-#define FL_NAME_I pair_wend
-#define FL_NAME forces_wend
+#define FL_SUFFIX wend
 #define FL_LAMINAR 0
 #define FL_DELTA 0
-#include "forces_loop.h"
-#define FL_SYM sym_wend
-#define FL_SYM_I sympair_wend
-#include "forces_pairs.h"
-#undef FL_SYM
-#undef FL_SYM_I
-#undef FL_NAME
-#undef FL_NAME_I
-#undef FL_LAMINAR
-#undef FL_DELTA
-#define FL_NAME_I pair_wend_delta
-#define FL_NAME forces_wend_delta
+#include "forces_instance.h"
+#define FL_SUFFIX wend_delta
 #define FL_LAMINAR 0
 #define FL_DELTA 1
-#include "forces_loop.h"
-#define FL_SYM sym_wend_delta
-#define FL_SYM_I sympair_wend_delta
-#include "forces_pairs.h"
-#undef FL_SYM
-#undef FL_SYM_I
-#undef FL_NAME
-#undef FL_NAME_I
-#undef FL_LAMINAR
-#undef FL_DELTA
-#define FL_NAME_I pair_wend_lam
-#define FL_NAME forces_wend_lam
+#include "forces_instance.h"
+#define FL_SUFFIX wend_lam
 #define FL_LAMINAR 1
 #define FL_DELTA 0
-#include "forces_loop.h"
-#define FL_SYM sym_wend_lam
-#define FL_SYM_I sympair_wend_lam
-#include "forces_pairs.h"
-#undef FL_SYM
-#undef FL_SYM_I
-#undef FL_NAME
-#undef FL_NAME_I
-#undef FL_LAMINAR
-#undef FL_DELTA
-#define FL_NAME_I pair_wend_lam_delta
-#define FL_NAME forces_wend_lam_delta
+#include "forces_instance.h"
+#define FL_SUFFIX wend_lam_delta
 #define FL_LAMINAR 1
 #define FL_DELTA 1
-#include "forces_loop.h"
-#define FL_SYM sym_wend_lam_delta
-#define FL_SYM_I sympair_wend_lam_delta
-#include "forces_pairs.h"
-#undef FL_SYM
-#undef FL_SYM_I
+#include "forces_instance.h"
 
 typedef void (*ForceFn)(Sim *, const PairCtx *);
 /* [kernel][laminar][delta] */
