@@ -274,6 +274,37 @@ def _tables(scores: list[RunScores], pairs: list[dict]) -> list[tuple[str, list[
     return out
 
 
+def _health(analyses: list[Analysis]) -> tuple[str, list[str], list[list[str]]]:
+    """Run health from each summary.json: status, the SPH core's health checks (sph/SCENE.md) and particle
+    books, the VOF mass balance; warnings and failures as the solver wrote them."""
+    rows = []
+    for a in analyses:
+        s = a.run.summary
+        if a.run.solver == "sph":
+            h = s.get("health") or {}
+            pc = s.get("particles") or {}
+            energy = ("closed: max gain " + _f(100 * h["energy_gain_max"], ".3f") + " % of E_ref"
+                      if h.get("energy_check") else "off (open scene)")
+            checks = (f"max rho_err {_f(100 * h['rho_err_max'], '.2f') if 'rho_err_max' in h else '-'} %, "
+                      f"max Mach {_f(h.get('mach_max'), '.3f')}, energy {energy}; lost {pc.get('lost', '-')}, "
+                      f"through a wall {pc.get('crossed_wall', '-')}")
+            notes = list(h.get("warnings") or [])
+            if not h:
+                checks = f"no health record (a core before the health checks); lost {pc.get('lost', '-')}"
+        else:
+            mb = s.get("mass_balance") or {}
+            checks = (f"mass balance (in - out - storage) / in {_f(100 * mb['error_with_storage'], '+.4f')} %"
+                      if mb.get("error_with_storage") is not None else "mass balance: -")
+            notes = []
+        f = s.get("failure")
+        if f:
+            notes.append(f"FAILED ({f.get('kind', '?')}) at t = {_f(f.get('time'), '.4g')} s: "
+                         f"{f.get('what') or ''} {f.get('hint') or ''}".strip())
+        rows.append([a.run.name, a.run.solver, str(s.get("status", "-")), checks, "; ".join(notes) or "-"])
+    return ("Run health (summary.json: the SPH core's health checks, sph/SCENE.md; the VOF mass balance)",
+            ["run", "solver", "status", "checks", "warnings / failure"], rows)
+
+
 def _md_table(header: list[str], rows: list[list[str]]) -> str:
     esc = [[c.replace("|", "\\|") for c in r] for r in rows]
     return "\n".join(["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
@@ -327,7 +358,7 @@ def write_report(analyses: list[Analysis], out: str | Path) -> Report:
             else:
                 figs.append(Figure(_fig_vof_fields(a, tmp / f"fields_vof_{k}_{_safe(a.run.name)}.png"),
                                    f"VOF alpha.water and pressure of {a.run.label} on the mid-plane."))
-        tables = _tables(scores, pairs)
+        tables = _tables(scores, pairs) + [_health(analyses)]
         stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
         runs = ", ".join(f"{a.run.label} [{a.run.path}]" for a in analyses)
         md = [f"# Sharp-crested weir: runs against Lodomez et al. (2014)", "", f"{stamp}. Runs: {runs}.", "",

@@ -460,7 +460,8 @@ def sph_point(run: Path, rung: Rung) -> Point:
     if s.get("status") == "failed":
         p.kind = "failed"
         f = s.get("failure") or {}
-        p.note = f"failed at step {f.get('step')}, t = {f.get('time')} s: {f.get('hint', '')}"
+        p.note = (f"failed ({f.get('kind', '?')}) at step {f.get('step')}, t = {f.get('time')} s: "
+                  f"{f.get('what') or f.get('hint', '')}")
     if st.get("settled") and p.wall_s and p.threads:
         p.kind = "measured"
         p.t_settled = float(st["t_settled"])

@@ -22,4 +22,13 @@ static inline double repulsive_factor_inv(double D, double ir2, double r2, doubl
     return r2 < r02 ? v : 0.0;
 }
 
+/* the potential of that force per unit mass, U(r) = int_r^r0 |f| dr
+ * = D [ ((r0/r)^12 - 1) / 12 - ((r0/r)^4 - 1) / 4 ] for r < r0, else 0 (U >= 0, U(r0) = 0) [m^2/s^2];
+ * the health checks count it in the energy of a closed scene (health.c) */
+static inline double repulsive_potential(double D, double r2, double r02)
+{
+    const double s = r02 / r2, s2 = s * s, s6 = s2 * s2 * s2;
+    return r2 < r02 ? D * ((s6 - 1.0) / 12.0 - (s2 - 1.0) / 4.0) : 0.0;
+}
+
 #endif

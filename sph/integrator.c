@@ -181,13 +181,21 @@ int sim_step(Sim *s)
     const Particles *P = &s->P;
     for (int i = 0; i < P->n; i++) nf += P->kind[i] == KIND_FLUID;
     int r = s->sc.integrator == INTEGRATOR_SYMPLECTIC ? step_symplectic(s) : step_rk2(s);
-    if (r) return r;
+    if (r) {
+        s->fail.kind = FAIL_NONFINITE;
+        s->fail.index = r - 1;
+        snprintf(s->fail.what, sizeof s->fail.what,
+                 "particle id %lld has a non-finite position, velocity or density, or drove the time step to zero",
+                 (long long)s->P.id[r - 1]);
+        return r;
+    }
     s->t += s->dt;
     s->step++;
     s->particle_steps += nf;
     if (s->step == 1 || s->dt < s->dt_min) s->dt_min = s->dt;
     if (s->dt > s->dt_max) s->dt_max = s->dt;
-    walls_check(s);
+    r = walls_check(s);
+    if (r) return r;
     openbc_apply(s);
     return 0;
 }

@@ -103,11 +103,38 @@ static void add_scene_params(cJSON *o, const Sim *s)
     cJSON_AddNumberToObject(rn, "snapshot_interval", sc->snapshot_interval);
     cJSON_AddNumberToObject(rn, "probe_interval", sc->probe_interval);
     cJSON_AddBoolToObject(rn, "until_steady", sc->until_steady);
+    cJSON *ck = cJSON_AddObjectToObject(o, "checks");
+    cJSON_AddNumberToObject(ck, "energy_gain", sc->chk_energy);
+    cJSON_AddNumberToObject(ck, "mach", sc->chk_mach);
+    cJSON_AddNumberToObject(ck, "density_error", sc->chk_density);
 }
 
+/* what to change, by the kind of failure */
+static const char *fail_hint(FailKind k)
+{
+    switch (k) {
+    case FAIL_WALL:
+        return "the wall did not hold the fluid: reduce numerics.cfl, raise physics.c0 (a faster sound speed "
+               "stiffens the wall) or refine numerics.dx (thin walls and sharp corners need several particles "
+               "across the flow beside them); repulsive walls hold thin plates less well than "
+               "numerics.boundary = \"dynamic\"";
+    case FAIL_ENERGY:
+        return "energy cannot be created in a closed scene: the time integration is unstable; reduce numerics.cfl "
+               "(stable <= 0.4, README \"Stable operating envelope\") or add dissipation (numerics.alpha >= 0.01 "
+               "or numerics.density = \"delta\")";
+    case FAIL_MACH:
+        return "the flow is faster than the model's speed of sound: raise physics.c0 to at least 10 times the "
+               "largest speed (or set physics.c0_vmax), or check the initial and inflow velocities";
+    default:
+        return "non-finite position, velocity or density, or a time step driven to zero: reduce numerics.cfl "
+               "or raise physics.c0 (or physics.c0_vmax), check the scene for overlapping particles";
+    }
+}
+
+static const char *FAIL_NAMES[] = {"none", "non_finite", "wall_crossing", "energy_growth", "mach"};
+
 static int write_summary(const char *dir, const Sim *s, const char *status, const SteadyResult *st,
-                         const char *steady_probe, double wall, double cpu, int fail_index, const char *hint,
-                         const int counts0[3])
+                         const char *steady_probe, double wall, double cpu, const int counts0[3])
 {
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "format", "weirlab-sph-summary/1");
@@ -160,8 +187,31 @@ static int write_summary(const char *dir, const Sim *s, const char *status, cons
         cJSON_AddNullToObject(sj, "mean");
         cJSON_AddNullToObject(sj, "std");
     }
+    /* the health checks' peaks (health.c) */
+    cJSON *hj = cJSON_AddObjectToObject(o, "health");
+    cJSON_AddNumberToObject(hj, "rho_err_max", s->rho_err_max);
+    cJSON_AddNumberToObject(hj, "t_rho_err_max", s->t_rho_err_max);
+    cJSON_AddNumberToObject(hj, "mach_max", s->mach_max);
+    cJSON_AddNumberToObject(hj, "t_mach_max", s->t_mach_max);
+    cJSON_AddBoolToObject(hj, "energy_check", s->energy_on);
+    if (s->energy_on) {
+        cJSON_AddNumberToObject(hj, "energy_ref", s->Eref);
+        cJSON_AddNumberToObject(hj, "energy_gain_max", s->gain_max);
+    } else {
+        cJSON_AddStringToObject(hj, "energy_check_off", "the scene has inlets or outlets (open system)");
+    }
+    cJSON *wj = cJSON_AddArrayToObject(hj, "warnings");
+    if (s->warned_density) {
+        char w[400];
+        snprintf(w, sizeof w, "%s", s->warning + (strncmp(s->warning, "sph: warning: ", 14) == 0 ? 14 : 0));
+        w[strcspn(w, "\n")] = '\0';
+        cJSON_AddItemToArray(wj, cJSON_CreateString(w));
+    }
     if (strcmp(status, "failed") == 0) {
+        const int fail_index = s->fail.index;
         cJSON *f = cJSON_AddObjectToObject(o, "failure");
+        cJSON_AddStringToObject(f, "kind", FAIL_NAMES[s->fail.kind]);
+        cJSON_AddStringToObject(f, "what", s->fail.what);
         cJSON_AddNumberToObject(f, "step", (double)s->step);
         cJSON_AddNumberToObject(f, "time", s->t);
         if (fail_index >= 0 && fail_index < s->P.n) {
@@ -180,7 +230,7 @@ static int write_summary(const char *dir, const Sim *s, const char *status, cons
         } else {
             cJSON_AddNullToObject(f, "particle");
         }
-        cJSON_AddStringToObject(f, "hint", hint);
+        cJSON_AddStringToObject(f, "hint", fail_hint(s->fail.kind));
     }
     char *txt = cJSON_Print(o);
     cJSON_Delete(o);
@@ -258,7 +308,7 @@ int sim_run(const char *scene_path, const RunOptions *opt)
         fprintf(stderr, "%s: cannot write\n", path);
         return 1;
     }
-    fprintf(pf, "t,step,dt,n_fluid,n_injected,n_removed,n_lost,ekin,vmax,rho_err");
+    fprintf(pf, "t,step,dt,n_fluid,n_injected,n_removed,n_lost,ekin,vmax,rho_err,energy");
     int steady_idx = -1;
     for (int i = 0; i < sc->nprobes; i++) {
         fprintf(pf, ",%s", sc->probes[i].name);
@@ -276,18 +326,16 @@ int sim_run(const char *scene_path, const RunOptions *opt)
     double last_prog = w0;
     double next_snap = 0.0, next_probe = 0.0;
     const char *status = "completed";
-    int fail_index = -1;
-    const char *hint = "";
     int last_snap_step = -1;
+    int stop = 0; /* a check failed with a finite state: write the probe row and snapshot of it, then stop */
 
     for (;;) {
         const int done = s->t >= sc->t_end - 1e-12 || (opt->max_steps > 0 && s->step >= opt->max_steps);
-        if (s->t >= next_probe - 1e-12 || done) {
-            int nf;
-            double ek, vm, re;
-            sim_diagnostics(s, &nf, &ek, &vm, &re);
-            fprintf(pf, "%.9g,%ld,%.6g,%d,%ld,%ld,%ld,%.9g,%.6g,%.6g", s->t, s->step, s->dt, nf, s->n_injected,
-                    s->n_removed, s->n_lost, ek, vm, re);
+        if (s->t >= next_probe - 1e-12 || done || stop) {
+            Diagnostics dg;
+            sim_diagnostics(s, &dg);
+            fprintf(pf, "%.9g,%ld,%.6g,%d,%ld,%ld,%ld,%.9g,%.6g,%.6g,%.9g", s->t, s->step, s->dt, dg.nfluid,
+                    s->n_injected, s->n_removed, s->n_lost, dg.ekin, dg.vmax, dg.rho_err, dg.energy);
             for (int i = 0; i < sc->nprobes; i++) {
                 double y = probe_surface(s, sc->probes[i].x);
                 if (isfinite(y)) fprintf(pf, ",%.9g", y);
@@ -299,9 +347,10 @@ int sim_run(const char *scene_path, const RunOptions *opt)
             while (next_probe <= s->t + 1e-12) next_probe += sc->probe_interval;
             if (steady_idx >= 0 && !st.settled)
                 steady_check(ser.t, ser.y, ser.n, sc->steady_window, sc->steady_tol, sc->steady_tmin, &st);
+            if (!stop) stop = health_check(s, &dg);
         }
         const int steady_stop = sc->until_steady && st.settled;
-        if ((s->t >= next_snap - 1e-12 || done || steady_stop) && last_snap_step != s->step) {
+        if ((s->t >= next_snap - 1e-12 || done || steady_stop || stop) && last_snap_step != s->step) {
             if (nsnap == snapcap) snapcap *= 2, snapt = realloc(snapt, sizeof(double) * (size_t)snapcap);
             snprintf(path, sizeof path, "%s/snapshots/particles_%06d.vtp", dir, nsnap);
             if (write_vtp(s, path) == 0) {
@@ -313,22 +362,19 @@ int sim_run(const char *scene_path, const RunOptions *opt)
             last_snap_step = (int)s->step;
             while (next_snap <= s->t + 1e-12) next_snap += sc->snapshot_interval;
         }
+        if (stop) {
+            status = "failed";
+            break;
+        }
         if (done || steady_stop) {
             if (steady_stop) status = "steady";
             break;
         }
-        int r = sim_step(s);
-        if (r) {
-            fail_index = r - 1;
+        if (sim_step(s)) {
             status = "failed";
-            hint = "non-finite position, velocity or density, or a time step driven to zero: reduce numerics.cfl "
-                   "or raise physics.c0 (or physics.c0_vmax), check the scene for overlapping particles";
-            logmsg(s, "\nsph: FAILED at step %ld, t = %g s: particle id %lld (index %d); %s\n",
-                   s->step, s->t, (long long)s->P.id[fail_index], fail_index, hint);
-            fprintf(stderr, "sph: %s/scene.json: FAILED at step %ld, t = %g s, particle id %lld at (%g, %g) m; %s\n",
-                    dir, s->step, s->t, (long long)s->P.id[fail_index], s->P.x[fail_index], s->P.y[fail_index],
-                    hint);
-            break;
+            if (s->fail.kind == FAIL_NONFINITE) break; /* nothing finite to write */
+            stop = 1; /* a wall crossing: the next pass writes the state with the particle beyond the wall */
+            continue;
         }
         if (tty) {
             double now = omp_get_wtime();
@@ -343,6 +389,15 @@ int sim_run(const char *scene_path, const RunOptions *opt)
         }
     }
     if (tty) fprintf(stderr, "\n");
+    if (strcmp(status, "failed") == 0) {
+        const int i = s->fail.index;
+        const char *hint = fail_hint(s->fail.kind);
+        logmsg(s, "\nsph: FAILED (%s) at step %ld, t = %g s: %s; %s\n", FAIL_NAMES[s->fail.kind], s->step, s->t,
+               s->fail.what, hint);
+        fprintf(stderr, "sph: %s/scene.json: FAILED (%s) at step %ld, t = %g s, particle id %lld at (%g, %g) m: %s; %s\n",
+                dir, FAIL_NAMES[s->fail.kind], s->step, s->t, i >= 0 ? (long long)s->P.id[i] : -1LL,
+                i >= 0 ? s->P.x[i] : NAN, i >= 0 ? s->P.y[i] : NAN, s->fail.what, hint);
+    }
     const double wall = omp_get_wtime() - w0;
     const double cpu = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
     fclose(pf);
@@ -351,7 +406,7 @@ int sim_run(const char *scene_path, const RunOptions *opt)
         steady_check(ser.t, ser.y, ser.n, sc->steady_window, sc->steady_tol, sc->steady_tmin, &s2);
         st = s2;
     }
-    write_summary(dir, s, status, &st, steady_idx >= 0 ? sc->steady_probe : "", wall, cpu, fail_index, hint, counts0);
+    write_summary(dir, s, status, &st, steady_idx >= 0 ? sc->steady_probe : "", wall, cpu, counts0);
     logmsg(s, "sph: %s: t = %g s, %ld steps, dt %.3g..%.3g s, %.1f s wall (%.1f s cpu), %.3g particle-steps/s on %d "
               "threads; injected %ld, removed %ld, lost %ld\n",
            status, s->t, s->step, s->dt_min, s->dt_max, wall, cpu, wall > 0 ? s->particle_steps / wall : 0.0, s->threads,

@@ -204,6 +204,17 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
         sc->smoothing = (SmoothingKind)choice(&c, nm, "smoothing_length", "numerics.smoothing_length",
                                               SMOOTHING_NAMES, "constant");
     }
+    /* health checks (health.c): optional table, defaults as in SCENE.md */
+    sc->chk_energy = 0.01, sc->chk_mach = 1.0, sc->chk_density = 0.2;
+    const cJSON *ck = cJSON_GetObjectItemCaseSensitive(root, "checks");
+    if (!c.bad && ck) {
+        if (!cJSON_IsObject(ck)) fail(&c, "checks", "must be an object", ck);
+        else {
+            sc->chk_energy = num(&c, ck, "energy_gain", "checks.energy_gain", 1e-6, 1e3, 0, 0.01);
+            sc->chk_mach = num(&c, ck, "mach", "checks.mach", 1e-3, 1e3, 0, 1.0);
+            sc->chk_density = num(&c, ck, "density_error", "checks.density_error", 1e-6, 1e3, 0, 0.2);
+        }
+    }
     const cJSON *rn = obj(&c, root, "run", "run");
     if (!c.bad) {
         sc->t_end = num(&c, rn, "t_end", "run.t_end", 0.0, 1e6, 1, 0.0);

@@ -143,6 +143,14 @@ SCHEMA: tuple[Key, ...] = (
     Key("numerics.integrator", "str", "", _P, "time integrator", allowed=INTEGRATORS),
     Key("numerics.smoothing_length", "str", "", "constant", "smoothing length in space and time",
         allowed=SMOOTHING_LENGTHS),
+    Key("checks", "table", "", {}, "health checks of the running core (sph/SCENE.md \"Health checks\")"),
+    Key("checks.energy_gain", "float", "-", 0.01,
+        "stop a closed scene (no inlet, no outlet) whose total energy rises above its running minimum by this "
+        "fraction of its initial energy (an unstable time step)", lo=1e-6, hi=1e3),
+    Key("checks.mach", "float", "-", 1.0, "stop when a fluid particle moves faster than this times c0",
+        lo=1e-3, hi=1e3),
+    Key("checks.density_error", "float", "-", 0.2, "warn (once) when max |rho/rho0 - 1| exceeds this",
+        lo=1e-6, hi=1e3),
     Key("run", "table", "", _REQUIRED, "run length and outputs"),
     Key("run.t_end", "float", "s", _REQUIRED, "simulated time", lo=0, lo_open=True),
     Key("run.snapshot_interval", "float", "s", 0.1, "VTP snapshot interval", lo=0, lo_open=True),
@@ -574,6 +582,7 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
     out["numerics"] = {k: num[k] for k in ("preset", "dx", "h_over_dx", "cfl", "kernel", "viscosity", "alpha",
                                            "beta", "boundary", "density", "delta", "integrator",
                                            "smoothing_length")}
+    out["checks"] = {k: s["checks"][k] for k in ("energy_gain", "mach", "density_error")}
     r = s["run"]
     out["run"] = {"t_end": r["t_end"], "snapshot_interval": r["snapshot_interval"],
                   "probe_interval": r["probe_interval"], "until_steady": r["until_steady"],

@@ -154,6 +154,31 @@ int sim_setup(Sim *s, char *err, int errlen)
     if (s->D <= 0) s->D = 0.01 * s->c0 * s->c0;  /* no gravity: scale with c0^2 */
     s->r0 = 0.5 * dx;                            /* repulsive walls: spacing and cut-off dx/2 */
 
+    /* no wall may run through a fluid region: the lattice would fill both sides of it and overlap its
+     * particles. Each wall is sampled every dx/4; a sample inside a region and more than dx/2 from the
+     * region's edges is a crossing (a wall along an edge, as in a tank, is not) */
+    for (int f = 0; f < sc->nfluids; f++) {
+        const FluidRegion *r = &sc->fluids[f];
+        for (int w = 0; w < sc->nwalls; w++) {
+            const Wall *wl = &sc->walls[w];
+            for (int k = 0; k + 1 < wl->nv; k++) {
+                const double ax = wl->pts[2 * k], ay = wl->pts[2 * k + 1];
+                const double ex = wl->pts[2 * k + 2] - ax, ey = wl->pts[2 * k + 3] - ay;
+                const int ns = (int)ceil(hypot(ex, ey) / (0.25 * dx));
+                for (int q = 0; q <= ns; q++) {
+                    const double x = ax + ex * q / (ns ? ns : 1), y = ay + ey * q / (ns ? ns : 1);
+                    if (!inside_polygon(r->poly, r->nv, x, y)) continue;
+                    const double dd = edge_distance(r->poly, r->nv, x, y);
+                    if (dd <= 0.5 * dx + 1e-9) continue;
+                    snprintf(err, (size_t)errlen,
+                             "scene.json: fluid[%d].polygon: lies across wall \"%s\" (walls[%d]), which passes "
+                             "(%.4g, %.4g) m, %.3g m inside the region; give the water on each side of the wall "
+                             "its own region (got region \"%s\")", f, wl->name, w, x, y, dd, r->name);
+                    return 2;
+                }
+            }
+        }
+    }
     /* fluid lattice, spacing dx, offset dx/2 from the polygon edges */
     for (int f = 0; f < sc->nfluids; f++) {
         const FluidRegion *r = &sc->fluids[f];
@@ -216,5 +241,7 @@ int sim_setup(Sim *s, char *err, int errlen)
     cells_init(&s->cl, bx0 - size, by0 - size, bx1 + size, by1 + size, size);
     walls_index(s);
     if (sc->boundary == BOUNDARY_DYNAMIC) wet_walls(s);
+    cells_rebuild(s); /* sorted by cell, as every step starts; the health checks' wall energy needs it */
+    health_init(s);
     return 0;
 }

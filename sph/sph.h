@@ -70,6 +70,10 @@ typedef struct {
     double delta;      /* delta-SPH coefficient [-] */
     IntegratorKind integrator;
     SmoothingKind smoothing;
+    /* health checks (health.c, SCENE.md "Health checks") */
+    double chk_energy;  /* stop: closed-scene energy rise over its running minimum, fraction of E_ref [-] */
+    double chk_mach;    /* stop: max |v| / c0 above this [-] */
+    double chk_density; /* warn: max |rho/rho0 - 1| above this [-] */
     /* run */
     double t_end, snapshot_interval, probe_interval; /* [s] */
     int until_steady;
@@ -103,6 +107,26 @@ typedef struct {
     int *cell;                         /* cell index (scratch of the sort) */
 } Particles;
 
+/* Why a run stopped early (run.c writes it to summary.json "failure"). */
+typedef enum { FAIL_NONE = 0, FAIL_NONFINITE, FAIL_WALL, FAIL_ENERGY, FAIL_MACH } FailKind;
+typedef struct {
+    FailKind kind;
+    int index;      /* particle index (-1: none) */
+    char what[400]; /* what was measured, one sentence */
+} Failure;
+
+/* Whole-fluid diagnostics at one instant (probe.c), per unit width. */
+typedef struct {
+    int nfluid;
+    double ekin;    /* sum 1/2 m |v|^2 over the fluid [J/m] */
+    double energy;  /* ekin + sum m |g| (z - z_ref) over the fluid + Tait internal energy of every particle
+                     * whose density evolves (Eq. 7 integrated, health.c) + the Lennard-Jones energy of
+                     * repulsive walls (boundary_repulsive.h) [J/m]; z = height along -g */
+    double vmax;    /* max |v| over the fluid [m/s] */
+    double rho_err; /* max |rho/rho0 - 1| over the fluid [-] */
+    int ivmax, irho; /* particle indices of vmax and rho_err (-1: no fluid) */
+} Diagnostics;
+
 /* Cell list: square cells of side >= 2h (kernel support) over a fixed box, row-major;
  * particles are physically sorted by cell, cell c holds [start[c], start[c+1]). */
 typedef struct {
@@ -130,7 +154,7 @@ typedef struct {
     long step;
     int64_t next_id;
     long n_injected, n_removed, n_lost;
-    long n_crossed;    /* fluid particles that crossed a wall polyline (removed, also in n_lost) */
+    long n_crossed;    /* fluid particles that crossed a wall polyline (the run stops at the first) */
     double *seg;       /* wall segments x0,y0,x1,y1 [m] */
     int *segw, nseg;   /* wall index of each segment */
     int *segstart, *seglist; /* CSR: the segments near each cell */
@@ -139,6 +163,16 @@ typedef struct {
     double *tbuf;      /* per-thread accumulators of the symmetric pair loop */
     int tbuf_cap, tbuf_threads;
     FILE *log;
+    Failure fail;      /* set when a check stops the run */
+    /* health checks (health.c) */
+    double z_ref;      /* lowest fluid height along -g at t = 0 [m] (energy datum) */
+    double E0, Emin, Eref; /* energy at t = 0, running minimum, scale [J/m] */
+    int energy_on;     /* the energy check applies: no inlet and no outlet */
+    double gain_max;   /* largest (E - Emin) / Eref seen [-] */
+    double rho_err_max, t_rho_err_max; /* largest density error and when [-], [s] */
+    double mach_max, t_mach_max;       /* largest max|v| / c0 and when [-], [s] */
+    int warned_density; /* the density warning was given */
+    char warning[400];  /* its text (summary.json health.warnings) */
 } Sim;
 
 /* scene.c */
@@ -174,12 +208,13 @@ double eos_density(double p, double rho0, double B, double gamma);
 double sph_inv_sqrt(double x); /* the pair loop's 1/sqrt (tests) */
 
 /* integrator.c */
-int sim_step(Sim *s); /* one time step; returns 0 or the index of a non-finite particle + 1 */
+int sim_step(Sim *s); /* one time step; returns 0, or 1 + the index of the particle that stopped it: non-finite
+                       * state or a zero time step (s->fail.kind FAIL_NONFINITE), or a wall crossing (FAIL_WALL) */
 double sim_timestep(Sim *s);
 
 /* walls.c: wall-crossing detection */
 void walls_index(Sim *s);
-int walls_check(Sim *s);
+int walls_check(Sim *s); /* 0, or 1 + the index of the first fluid particle that crossed a wall (s->fail set) */
 void walls_free(Sim *s);
 
 /* openbc.c */
@@ -187,7 +222,12 @@ void openbc_apply(Sim *s); /* inlet conversion/creation, outlet and domain remov
 
 /* probe.c */
 double probe_surface(const Sim *s, double x);
-void sim_diagnostics(const Sim *s, int *nfluid, double *ekin, double *vmax, double *rho_err);
+void sim_diagnostics(const Sim *s, Diagnostics *d);
+
+/* health.c: physical checks at every probe row (SCENE.md "Health checks") */
+double tait_energy(double rho, double rho0, double B, double gamma); /* internal energy per mass [J/kg] */
+void health_init(Sim *s);                        /* after sim_setup: datum, E0, Eref, which checks apply */
+int health_check(Sim *s, const Diagnostics *d);  /* 1: stop (s->fail filled); warnings go to the log */
 
 /* output.c */
 int write_vtp(const Sim *s, const char *path);

@@ -2,9 +2,10 @@
  * Every wall segment is registered in the cells it passes through and their 8 neighbours (CSR lists over
  * the cell grid, built once). After each step, the path of each fluid particle from its position at the
  * start of the step to its new one is tested against the segments registered in its cell; a proper
- * intersection means the particle went through the wall. Such a particle is removed and counted in
- * n_lost and n_crossed (summary.json), and the first one is reported in log.txt. Cost: one look-up per
+ * intersection means the particle went through the wall: the run stops there (issue 6: fluid that crosses
+ * a wall is detected at once; run.c writes the step, time, particle, wall and a hint). Cost: one look-up per
  * fluid particle; the segment tests happen only in the cells next to walls. */
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -81,35 +82,30 @@ static int crosses(double p0x, double p0y, double p1x, double p1y, const double 
     return t > 0.0 && t <= 1.0 && u >= 0.0 && u <= 1.0;
 }
 
-/* x0, y0: positions at the start of the step; returns the number of particles removed */
+/* x0, y0: positions at the start of the step. Returns 0, or 1 + the index of the first (lowest index)
+ * fluid particle whose path crossed a wall; s->fail then names the particle, the wall and the path. */
 int walls_check(Sim *s)
 {
     if (!s->nseg) return 0;
-    Particles *P = &s->P;
+    const Particles *P = &s->P;
     const int n = P->n;
-    int removed = 0;
     for (int i = 0; i < n; i++) {
         if (P->kind[i] != KIND_FLUID) continue;
         const int c = P->cell[i];
         for (int k = s->segstart[c]; k < s->segstart[c + 1]; k++) {
             const double *g = s->seg + 4 * s->seglist[k];
             if (!crosses(P->x0[i], P->y0[i], P->x[i], P->y[i], g)) continue;
-            if (s->n_crossed == 0)
-                logmsg(s, "sph: warning: at t = %g s (step %ld) fluid particle id %lld crossed wall \"%s\" "
-                          "from (%g, %g) to (%g, %g); it is removed and counted as lost (raise physics.c0 or "
-                          "reduce numerics.cfl; with thin walls prefer numerics.boundary = \"dynamic\")\n",
-                       s->t, s->step, (long long)P->id[i], s->sc.walls[s->segw[s->seglist[k]]].name, P->x0[i],
-                       P->y0[i], P->x[i], P->y[i]);
             s->n_crossed++;
-            s->n_lost++;
-            P->kind[i] = KIND_REMOVED;
-            P->msph[i] = 0.0;
-            P->rep[i] = 0.0;
-            removed++;
-            break;
+            s->fail.kind = FAIL_WALL;
+            s->fail.index = i;
+            snprintf(s->fail.what, sizeof s->fail.what,
+                     "fluid particle id %lld crossed wall \"%s\" from (%g, %g) to (%g, %g) m in this step",
+                     (long long)P->id[i], s->sc.walls[s->segw[s->seglist[k]]].name, P->x0[i], P->y0[i], P->x[i],
+                     P->y[i]);
+            return i + 1;
         }
     }
-    return removed;
+    return 0;
 }
 
 void walls_free(Sim *s)

@@ -92,3 +92,31 @@ def test_an_unmeasured_discharge_scores_against_the_weir_equations_only(tmp_path
     assert r["head_refs"][0]["head"] == pytest.approx(0.2862, abs=1e-4)  # Rehbock 1929 at 56 l/s
     assert r["upper_measured"] is None
     assert len(r["profile"]["upper_mean"]) == len(r["profile"]["x"])
+
+
+def test_the_report_lists_each_runs_health(runs, tmp_path):
+    """The core's health record (sph/SCENE.md "Health checks") and the VOF mass balance reach the report:
+    status, peaks, and the solver's warnings, verbatim."""
+    import shutil
+
+    sph = tmp_path / "sph-warned"
+    shutil.copytree(runs[0], sph)
+    s = json.loads((sph / "summary.json").read_text())
+    s["health"] = {"rho_err_max": 0.25, "t_rho_err_max": 1.0, "mach_max": 0.31, "t_mach_max": 1.0,
+                   "energy_check": False, "energy_check_off": "open", "warnings": ["density error 0.25 > 0.2"]}
+    s["particles"] = {"lost": 0, "crossed_wall": 0}
+    (sph / "summary.json").write_text(json.dumps(s))
+    foam = tmp_path / "foam-A"
+    shutil.copytree(runs[1], foam)
+    f = json.loads((foam / "summary.json").read_text())
+    f["mass_balance"] = {"error_with_storage": -4.3e-7}
+    (foam / "summary.json").write_text(json.dumps(f))
+    out = tmp_path / "rep"
+    assert main([str(sph), str(foam), "-o", str(out)]) == 0
+    md = (out / "report.md").read_text()
+    table = md[md.index("## Run health"):]
+    row = next(ln for ln in table.splitlines() if ln.startswith("| sph-warned"))
+    assert "max rho_err 25.00 %" in row and "max Mach 0.310" in row and "density error 0.25 > 0.2" in row
+    assert "energy off (open scene)" in row
+    assert "-0.0000 %" in next(ln for ln in table.splitlines() if ln.startswith("| foam-A"))
+    assert "Run health" in (out / "index.html").read_text()

@@ -105,8 +105,9 @@ def test_defaults_fill_every_contract_key(tmp_path):
     f = _write(tmp_path, GOOD)
     r = S.resolve(S.load(f), f)
     assert r["format"] == S.FORMAT and r["name"] == "box"
-    assert set(r) == {"format", "name", "source", "physics", "numerics", "run", "domain", "fluid", "walls",
-                      "inlets", "outlets", "probes"}
+    assert set(r) == {"format", "name", "source", "physics", "numerics", "checks", "run", "domain", "fluid",
+                      "walls", "inlets", "outlets", "probes"}
+    assert r["checks"] == {"energy_gain": 0.01, "mach": 1.0, "density_error": 0.2}  # SCENE.md "Health checks"
     assert r["physics"] == {"rho0": 1000.0, "gravity": [0.0, -9.81], "gamma": 7.0, "c0": 0.0, "c0_vmax": 0.0,
                             "nu": 1e-6}
     n = r["numerics"]

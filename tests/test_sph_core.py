@@ -194,14 +194,15 @@ def test_bad_scene_exits_2_naming_the_key(tmp_path: Path, path: tuple, value, ke
 
 
 def test_blow_up_stops_with_status_failed(tmp_path: Path) -> None:
-    # an absurd initial velocity drives dt to zero: the run must stop at once with status failed, exit 1,
-    # the step, time, particle and a hint, and leave readable outputs
+    # an absurd initial velocity (Mach 1e297): the run must stop at once, before the first step, with status
+    # failed, exit 1, the step, time, particle and a hint, and leave readable outputs
     sc = tank(0.2, 0.4, 0.02, 0.1)
     sc["fluid"][0]["velocity"] = [1e300, 0.0]
     r = run(tmp_path, sc)
     summ = json.loads((tmp_path / "summary.json").read_text())
     assert r.returncode == 1 and summ["status"] == "failed", (r.returncode, summ["status"])
     f = summ["failure"]
-    assert f["step"] == 0 and f["time"] == 0.0 and f["particle"] is not None and "cfl" in f["hint"]
+    assert f["step"] == 0 and f["time"] == 0.0 and f["particle"] is not None
+    assert f["kind"] == "mach" and "physics.c0" in f["hint"] and "initial" in f["hint"], f
     assert "FAILED" in (tmp_path / "log.txt").read_text()
     assert len(list(snapshots(tmp_path))) >= 1

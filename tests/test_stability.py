@@ -11,6 +11,8 @@ Physical yardsticks used here:
 - the weakly-compressible density error rho_err = max |rho/rho0 - 1| (probes.csv) against the Tait
   hydrostatic compression (1 + gamma g H / c0^2)^(1/gamma) - 1 (Eq. 7, ~ g H / c0^2);
 - no fluid particle ever leaves the tank through a wall (n_lost = 0 and every particle inside).
+The core's own health checks (sph/health.c, SCENE.md "Health checks") stop runs that break these: the
+tests below check that they fire where the physics breaks and stay quiet where it does not.
 """
 from __future__ import annotations
 
@@ -170,39 +172,57 @@ def test_cfl_at_the_default_keeps_energy_and_beyond_one_is_refused(tmp_path):
     assert r.returncode == 2 and "numerics.cfl" in r.stderr, r.stderr
 
 
-@pytest.mark.xfail(strict=True, reason="core gap (issue 6): at cfl = 1 the RK2 step creates energy (still water "
-                   "+373 J/m, dam break +147 J/m measured) but the run completes; the core has no energy or "
-                   "spurious-velocity check that would stop it with a diagnosis")
 @pytest.mark.parametrize("case", ["still", "dam"])
-def test_cfl_beyond_the_stability_limit_stays_physical_or_fails_clearly(tmp_path, case):
+def test_cfl_at_the_stability_limit_keeps_the_energy(tmp_path, case):
+    """cfl = 0.4, the top of the stable range: the run completes, the core's energy check (health.c) sees no
+    gain, and still water stays still."""
     d = tmp_path / case
-    sc = tank(cfl=1.0) if case == "still" else dambreak(cfl=1.0)
-    r = run_core(d, sc)
-    s = summary(d)
-    if s["status"] == "failed":  # a clear stop is acceptable
-        assert r.returncode == 1 and s["failure"]["hint"]
-        return
+    r = run_core(d, tank(cfl=0.4) if case == "still" else dambreak(cfl=0.4))
+    assert r.returncode == 0, r.stdout + r.stderr
+    h = summary(d)["health"]
+    print(f"cfl 0.4 {case}: energy gain over its minimum {100 * h['energy_gain_max']:.3f} % of E_ref")
+    assert h["energy_check"] and h["energy_gain_max"] < 0.002
     t, dE, scale = energy(d)
-    print(f"cfl 1.0 {case}: energy gain {dE.max():+.1f} J/m (scale {scale:.1f} J/m)")
-    assert dE.max() <= 0.01 * scale
+    assert dE.max() <= 0.01 * max(scale, 1.0)
     if case == "still":
         p = probes(d)
         assert p["vmax"][p["t"] >= 1.0].max() < SPURIOUS * math.sqrt(G * H_TANK)
 
 
+@pytest.mark.parametrize("case", ["still", "dam"])
+def test_cfl_beyond_the_stability_limit_stops_with_a_diagnosis(tmp_path, case):
+    """cfl = 1.0: the RK2 step creates energy (without the check, still water gained +373 J/m and reached
+    7 m/s, the dam break +147 J/m). The core stops within the first 0.1 s: exit 1, status failed, kind
+    energy_growth, the hint names numerics.cfl; what was written so far opens."""
+    d = tmp_path / case
+    r = run_core(d, tank(cfl=1.0) if case == "still" else dambreak(cfl=1.0))
+    s = summary(d)
+    assert r.returncode == 1 and s["status"] == "failed", r.stdout + r.stderr
+    f = s["failure"]
+    print(f"cfl 1.0 {case}: stopped at t = {f['time']:.3f} s: {f['what']}")
+    assert f["kind"] == "energy_growth" and "numerics.cfl" in f["hint"] and f["time"] < 0.1
+    assert "FAILED (energy_growth)" in r.stderr
+    assert len(list(frames(d))) >= 2 and probes(d)["t"].size >= 2  # t = 0 and the state it stopped in
+
+
 # ---------------------------------------------------------------------------------- sound speed (c0)
 def test_density_error_grows_as_the_sound_speed_falls(tmp_path):
     """rho_err against c0 for still water 0.5 m deep: the automatic c0 (10 sqrt(2 g H) = 31 m/s) keeps it
-    near 1 %; c0 = 10, 5, 2 m/s raise it at least to the Tait hydrostatic compression (~ g H / c0^2)."""
+    near 1 %; c0 = 10 and 5 m/s raise it at least to the Tait hydrostatic compression (~ g H / c0^2). The core
+    reports the peak in summary.json (health.rho_err_max) and warns above checks.density_error = 0.2."""
     res = {}
-    for c0 in (0.0, 10.0, 5.0, 2.0):
+    for c0 in (0.0, 10.0, 5.0):
         d = tmp_path / f"c0_{c0:g}"
         r = run_core(d, tank(t_end=1.5, physics={"c0": c0}))
         assert r.returncode == 0, r.stdout + r.stderr
         p = probes(d)
-        c = summary(d)["physics"]["c0"]
+        s = summary(d)
+        c = s["physics"]["c0"]
         late = p["t"] >= 0.5
         res[c] = (float(p["rho_err"][late].mean()), float(p["rho_err"].max()), tait_rho_err(H_TANK, c))
+        h = s["health"]
+        assert h["rho_err_max"] == pytest.approx(p["rho_err"].max(), rel=1e-4)
+        assert bool(h["warnings"]) == (h["rho_err_max"] > 0.2) and (("physics.c0" in r.stderr) == bool(h["warnings"]))
     print("c0 [m/s]: mean rho_err after 0.5 s, max, Tait hydrostatic: "
           + "; ".join(f"{c:.1f}: {a:.4f}, {b:.4f}, {h:.4f}" for c, (a, b, h) in sorted(res.items())))
     cs = sorted(res)
@@ -212,32 +232,66 @@ def test_density_error_grows_as_the_sound_speed_falls(tmp_path):
     assert res[auto][0] < 0.02  # about 1 % with the automatic rule
     for c in cs:
         assert res[c][0] >= 0.8 * res[c][2]  # at least the hydrostatic compression
+    assert summary(tmp_path / "c0_5")["health"]["warnings"]  # 35 % at c0 = 5 m/s
+
+
+def test_a_sound_speed_below_the_flow_speed_stops_the_run(tmp_path):
+    """c0 = 2 m/s for still water 0.5 m deep (sqrt(2 g H) = 3.1 m/s): the start-up motion outruns the speed of
+    sound (max |v| > c0) and the core stops: kind mach, the hint names physics.c0."""
+    d = tmp_path / "c0_2"
+    r = run_core(d, tank(t_end=1.5, physics={"c0": 2.0}))
+    s = summary(d)
+    assert r.returncode == 1 and s["status"] == "failed"
+    f = s["failure"]
+    print(f"c0 = 2 m/s: stopped at t = {f['time']:.3f} s: {f['what']}")
+    assert f["kind"] == "mach" and "physics.c0" in f["hint"]
+    assert s["health"]["warnings"]  # the density error (78 %) was reported before
 
 
 # ------------------------------------------------------------------------------ viscosity (alpha)
-@pytest.mark.parametrize("alpha", [0.0, 1.0, 5.0])
+@pytest.mark.parametrize("alpha", [0.01, 1.0, 5.0])
 def test_extreme_artificial_viscosity_creates_no_energy(tmp_path, alpha):
-    """alpha = 0 (no dissipation) and alpha >= 1 (strong dissipation): the dam break never gains energy;
-    the stronger alpha, the more it loses (alpha = 0 loses least)."""
+    """alpha from 0.01 (a tenth of the default) to 5 (strong dissipation): the dam break never gains energy,
+    mechanical (snapshots) or total (the core's check, kinetic + potential + internal + wall)."""
     d = tmp_path / f"a{alpha:g}"
     r = run_core(d, dambreak(alpha=alpha))
     assert r.returncode == 0, r.stdout + r.stderr
     t, dE, scale = energy(d)
     print(f"alpha {alpha:g}: dam break energy change at 1 s {dE[-1]:+.0f} J/m, max {dE.max():+.1f} J/m")
     assert dE.max() <= 0.01 * scale
+    assert summary(d)["health"]["energy_gain_max"] < 0.002
     assert probes(d)["n_lost"][-1] == 0
 
 
+@pytest.mark.parametrize("case", ["still", "dam"])
+def test_no_viscosity_at_all_grows_noise_and_is_stopped(tmp_path, case):
+    """alpha = 0 with continuity density: nothing damps the acoustic noise, whose energy the RK2 step
+    amplifies (the total energy climbs about 3 % of E_ref per second in the dam break while the mechanical
+    energy falls: it goes into pressure noise, max |v| reached 8 m/s). The core stops it: kind
+    energy_growth, and the hint names numerics.alpha and delta-SPH (either cures it)."""
+    d = tmp_path / case
+    r = run_core(d, tank(alpha=0.0) if case == "still" else dambreak(alpha=0.0))
+    s = summary(d)
+    assert r.returncode == 1 and s["status"] == "failed", r.stdout + r.stderr
+    f = s["failure"]
+    print(f"alpha 0 {case}: stopped at t = {f['time']:.2f} s: {f['what']}")
+    assert f["kind"] == "energy_growth" and "numerics.alpha" in f["hint"] and "delta" in f["hint"]
+    cured = tmp_path / f"{case}_delta"
+    sc = tank(alpha=0.0, density="delta") if case == "still" else dambreak(alpha=0.0, density="delta")
+    assert run_core(cured, sc).returncode == 0
+
+
 def test_still_water_without_viscosity_is_not_still(tmp_path):
-    """alpha = 0: nothing damps the start-up transient; measured max |v| stays ~0.25 sqrt(g H) (the
-    envelope's 'fails silently' row). alpha = 1 damps it below the default's transient."""
+    """alpha = 0: nothing damps the start-up transient; before the energy check stops the run (about 1.8 s)
+    max |v| exceeds the spurious-current bound. alpha = 1 damps it below the bound."""
     out = {}
     for a in (0.0, 1.0):
         d = tmp_path / f"a{a:g}"
-        assert run_core(d, tank(alpha=a)).returncode == 0
+        r = run_core(d, tank(alpha=a))
+        assert r.returncode == (1 if a == 0.0 else 0), r.stdout + r.stderr
         p = probes(d)
-        out[a] = float(p["vmax"][p["t"] >= 1.5].max()) / math.sqrt(G * H_TANK)
-    print(f"still water max|v| after 1.5 s / sqrt(gH): alpha 0: {out[0.0]:.3f}, alpha 1: {out[1.0]:.3f}")
+        out[a] = float(p["vmax"][p["t"] >= 1.0].max()) / math.sqrt(G * H_TANK)
+    print(f"still water max|v| after 1 s / sqrt(gH): alpha 0: {out[0.0]:.3f}, alpha 1: {out[1.0]:.3f}")
     assert out[0.0] > SPURIOUS > out[1.0]
 
 
@@ -316,18 +370,61 @@ def test_a_thin_plate_holds_water_thrown_at_it(tmp_path):
         assert not (xy[:, 0] > 0.5).any(), f"t = {t}: {(xy[:, 0] > 0.5).sum()} particles past the plate"
 
 
-@pytest.mark.xfail(strict=True, reason="core gap (issue 6): fluid lying across a wall (a region cut by the "
-                   "plate) is neither refused at input nor stopped: the core has no wall-crossing check")
-def test_fluid_across_a_wall_is_refused_or_stops_the_run(tmp_path):
-    sc = _plate_scene(0.0 + 1.0)
+def test_fluid_across_a_wall_is_refused(tmp_path):
+    """A fluid region cut by the plate is refused at input (exit 2) naming the region, the wall and where;
+    nothing is run. A region whose edge lies on a wall (the tank) is accepted."""
+    sc = _plate_scene(1.0)
     sc["fluid"][0]["polygon"] = [[0.3, 0.1], [0.7, 0.1], [0.7, 1.0], [0.3, 1.0]]  # straddles x = 0.5
     d = tmp_path / "across"
     r = run_core(d, sc, timeout=60)
-    if r.returncode == 2:  # refused at input, naming the fluid or the wall
-        assert "fluid" in r.stderr or "wall" in r.stderr
-        return
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert r.stderr.startswith("scene.json: fluid[0].polygon: lies across wall \"wall1\""), r.stderr
+    assert not (d / "probes.csv").exists()
+    sc["fluid"][0]["polygon"] = [[0.0, 0.0], [0.5, 0.0], [0.5, 1.0], [0.0, 1.0]]  # edges on the floor and plate
+    assert run_core(tmp_path / "along", sc, timeout=60).returncode == 0
+
+
+def test_fluid_across_a_wall_in_a_toml_scene_leaves_no_run_directory(tmp_path):
+    toml = tmp_path / "across.toml"
+    toml.write_text("""name = "across"
+[numerics]
+dx = 0.05
+[run]
+t_end = 0.1
+[[fluid]]
+box = [0.0, 0.0, 1.0, 0.5]
+[[walls]]
+name = "tank"
+polyline = [[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+[[walls]]
+name = "baffle"
+polyline = [[0.5, 0.0], [0.5, 0.8]]
+""")
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "sph", "run", str(toml), "-o", str(out), "--quiet", "--threads", "1"],
+                       cwd=REPO, capture_output=True, text=True, timeout=120, env={**os.environ, "SPH_CORE": str(CORE)})
+    assert r.returncode == 2 and "lies across wall \"baffle\"" in r.stderr, r.stderr
+    assert not out.exists()
+
+
+def test_fluid_through_a_wall_stops_the_run_naming_the_wall(tmp_path):
+    """Water thrown at 10 m/s at the one-line plate with c0 = 12 m/s (Mach 0.83, far below the rule's
+    10 x): the dynamic plate cannot hold it and a particle goes through. The core stops in that step:
+    kind wall_crossing, the wall and the path in `what`, a hint naming the wall; the last snapshot shows the
+    particle past the plate."""
+    sc = _plate_scene(10.0)
+    sc["physics"]["c0"] = 12.0
+    sc["numerics"]["boundary"] = "dynamic"
+    d = tmp_path / "through"
+    r = run_core(d, sc, timeout=60)
     s = summary(d)
-    assert r.returncode == 1 and s["status"] == "failed" and "wall" in s["failure"]["hint"]
+    assert r.returncode == 1 and s["status"] == "failed", r.stdout + r.stderr
+    f = s["failure"]
+    print(f"10 m/s at the plate, c0 = 12 m/s: stopped at t = {f['time']:.4f} s: {f['what']}")
+    assert f["kind"] == "wall_crossing" and "crossed wall" in f["what"] and "wall" in f["hint"]
+    assert s["particles"]["crossed_wall"] == 1
+    t, xy = list(frames(d))[-1]
+    assert t == pytest.approx(f["time"]) and (xy[:, 0] > 0.5).sum() + (xy[:, 1] < 0.0).sum() >= 1
 
 
 def test_a_slam_on_the_floor_stays_in_the_tank(tmp_path):
@@ -367,10 +464,9 @@ def _weir_physical(d: Path) -> dict:
     p = probes(d)
     s = summary(d)
     assert s["status"] in ("completed", "steady")
-    warn = [ln for ln in (d / "log.txt").read_text().splitlines() if "crossed wall" in ln]
-    # nothing leaves but through the outlet (the core removes a particle that crossed a wall and counts it
-    # lost; summary.json particles.crossed_wall, the first one in log.txt)
-    assert p["n_lost"][-1] == 0, (s["particles"], warn[:1])
+    # nothing leaves but through the outlet (a particle through a wall would have stopped the run:
+    # status failed, failure.kind wall_crossing)
+    assert s["particles"]["crossed_wall"] == 0 and p["n_lost"][-1] == 0, s["particles"]
     n, inj, rem, lost = p["n_fluid"], p["n_injected"], p["n_removed"], p["n_lost"]
     assert np.array_equal(n - n[0], (inj - inj[0]) - (rem - rem[0]) - (lost - lost[0]))
     y_top = sc["domain"][3]

@@ -1,5 +1,5 @@
-/* test_walls.c: a fluid particle whose step crosses a wall polyline is detected, removed and counted;
- * particles moving along the wall or towards it without crossing are left alone. */
+/* test_walls.c: a fluid particle whose step crosses a wall polyline is detected and named (the run stops
+ * there, issue 6); particles moving along the wall or towards it without crossing are left alone. */
 #include "testutil.h"
 
 int main(void)
@@ -35,13 +35,21 @@ int main(void)
     P->x[d] = P->x0[d] + 0.001;             /* plain motion */
     int64_t ida = P->id[a];
     int r = walls_check(&s);
-    CHECK(r == 1 && s.n_crossed == 1 && s.n_lost == 1, "removed %d, crossed %ld", r, s.n_crossed);
-    CHECK(P->kind[a] == KIND_REMOVED && P->id[a] == ida, "the crossing particle is removed");
-    CHECK(P->kind[b] == KIND_FLUID && P->kind[c] == KIND_FLUID && P->kind[d] == KIND_FLUID, "others kept");
-    /* a particle crossing the vertical part from the left */
+    CHECK(r == a + 1 && s.n_crossed == 1, "first crossing reported as %d (expected %d), crossed %ld", r, a + 1,
+          s.n_crossed);
+    CHECK(s.fail.kind == FAIL_WALL && s.fail.index == a && P->id[a] == ida, "failure names the particle");
+    CHECK(strstr(s.fail.what, "\"floor\"") != NULL, "failure names the wall: %s", s.fail.what);
+    CHECK(P->kind[a] == KIND_FLUID && P->kind[b] == KIND_FLUID && P->kind[c] == KIND_FLUID &&
+              P->kind[d] == KIND_FLUID, "nothing removed: the state stays as it was for the snapshot");
+    /* put a back; a particle crossing the vertical part from the left */
+    P->y[a] = P->y0[a];
     P->x0[c] = 0.29, P->x[c] = 0.31;
     P->cell[c] = cells_index(&s.cl, 0.29, P->y[c]); /* as after a cell-list build */
-    CHECK(walls_check(&s) == 1 && P->kind[c] == KIND_REMOVED, "crossing x = 0.3 detected");
+    r = walls_check(&s);
+    CHECK(r == c + 1 && s.fail.index == c, "crossing x = 0.3 detected (%d, expected %d)", r, c + 1);
+    /* moving back to where it was: no crossing */
+    P->x[c] = P->x0[c] = 0.29;
+    CHECK(walls_check(&s) == 0, "no crossing after the particle is back");
     t_sim_free(&s);
     return t_report();
 }

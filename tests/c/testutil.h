@@ -49,6 +49,7 @@ static inline void t_scene(Scene *sc, double L, double dx, double g, double c0)
     sc->kernel = KERNEL_CUBIC_SPLINE, sc->visc = VISC_ARTIFICIAL, sc->alpha = 0.1, sc->beta = 0.0;
     sc->boundary = BOUNDARY_REPULSIVE, sc->density = DENSITY_CONTINUITY, sc->delta = 0.1;
     sc->integrator = INTEGRATOR_RK2, sc->smoothing = SMOOTHING_CONSTANT;
+    sc->chk_energy = 0.01, sc->chk_mach = 1.0, sc->chk_density = 0.2; /* SCENE.md defaults */
     sc->t_end = 1.0, sc->snapshot_interval = 1.0, sc->probe_interval = 1.0;
     sc->domain[0] = -20 * L, sc->domain[1] = -20 * L, sc->domain[2] = 20 * L, sc->domain[3] = 20 * L;
     sc->nfluids = 1;

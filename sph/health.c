@@ -1,0 +1,97 @@
+/* health.c: physical checks of a running simulation (issue 6; the contract is in sph/SCENE.md, "Health
+ * checks"). run.c calls health_check at every probe row with that row's Diagnostics; the per-step checks
+ * (non-finite state, zero time step, a fluid particle through a wall) live in integrator.c and walls.c.
+ *
+ *  energy (stop)  closed scenes only (no inlet, no outlet): the total energy E = kinetic + potential +
+ *                 Tait internal (Diagnostics.energy) of a conservative SPH discretisation with dissipation
+ *                 (viscosity, delta-SPH) can only fall. A rise over its running minimum by more than
+ *                 checks.energy_gain x E_ref means the time integration is unstable. E_ref = the energy the
+ *                 fluid holds at t = 0 above its lowest point: sum m |g| (z - z_ref) + kinetic + internal.
+ *  Mach (stop)    max |v| > checks.mach x c0: the flow outruns the model's speed of sound, so the
+ *                 "weakly" compressible assumption (density errors ~ Ma^2; Monaghan 1994 asks Ma <= 0.1)
+ *                 has failed everywhere that particle goes.
+ *  density (warn) max |rho/rho0 - 1| > checks.density_error: c0 too low for the flow; the run goes on
+ *                 (it is still a consistent compressible flow), the warning goes to log.txt, stderr and
+ *                 summary.json, and the peak is reported in every summary ("health"). */
+#include <math.h>
+#include <stdio.h>
+
+#include "sph.h"
+
+/* Internal energy per unit mass of the Tait fluid, e(rho) = int_rho0^rho p(r) / r^2 dr with
+ * p = B ((r/rho0)^gamma - 1) (Eq. 7): e = B/rho0 [((rho/rho0)^(gamma-1) - 1) / (gamma-1) + rho0/rho - 1]
+ * (gamma = 1: B/rho0 [ln(rho/rho0) + rho0/rho - 1]). e >= 0, e(rho0) = 0. [J/kg] */
+double tait_energy(double rho, double rho0, double B, double gamma)
+{
+    const double a = rho / rho0;
+    if (fabs(gamma - 1.0) < 1e-12) return B / rho0 * (log(a) + 1.0 / a - 1.0);
+    return B / rho0 * ((pow(a, gamma - 1.0) - 1.0) / (gamma - 1.0) + 1.0 / a - 1.0);
+}
+
+void health_init(Sim *s)
+{
+    const Particles *P = &s->P;
+    const double gx = s->sc.g[0], gy = s->sc.g[1], gn = s->gnorm;
+    s->z_ref = 0.0;
+    if (gn > 0) {
+        double zmin = INFINITY;
+        for (int i = 0; i < P->n; i++)
+            if (P->kind[i] == KIND_FLUID) zmin = fmin(zmin, -(gx * P->x[i] + gy * P->y[i]) / gn);
+        if (isfinite(zmin)) s->z_ref = zmin;
+    }
+    Diagnostics d;
+    sim_diagnostics(s, &d);
+    s->E0 = s->Emin = d.energy;
+    s->Eref = d.energy; /* measured from the lowest fluid point: all of it can be released */
+    s->energy_on = s->sc.ninlets == 0 && s->sc.noutlets == 0 && isfinite(s->Eref) && s->Eref > 0.0;
+    s->gain_max = 0.0;
+    s->rho_err_max = 0.0, s->t_rho_err_max = 0.0;
+    s->mach_max = 0.0, s->t_mach_max = 0.0;
+    s->warned_density = 0;
+}
+
+int health_check(Sim *s, const Diagnostics *d)
+{
+    const Particles *P = &s->P;
+    if (d->nfluid == 0) return 0;
+    const double mach = d->vmax / s->c0;
+    if (d->rho_err > s->rho_err_max) s->rho_err_max = d->rho_err, s->t_rho_err_max = s->t;
+    if (mach > s->mach_max) s->mach_max = mach, s->t_mach_max = s->t;
+
+    if (mach > s->sc.chk_mach) {
+        s->fail.kind = FAIL_MACH;
+        s->fail.index = d->ivmax;
+        snprintf(s->fail.what, sizeof s->fail.what,
+                 "fluid particle id %lld moves at %.3g m/s, %.2f times the speed of sound c0 = %.3g m/s "
+                 "(checks.mach = %g)", (long long)P->id[d->ivmax], d->vmax, mach, s->c0, s->sc.chk_mach);
+        return 1;
+    }
+    if (s->energy_on) {
+        const double gain = (d->energy - s->Emin) / s->Eref;
+        if (gain > s->gain_max) s->gain_max = gain;
+        if (gain > s->sc.chk_energy) {
+            s->fail.kind = FAIL_ENERGY;
+            s->fail.index = d->ivmax; /* the fastest particle: where the spurious energy shows first */
+            snprintf(s->fail.what, sizeof s->fail.what,
+                     "the total energy of this closed scene rose by %.4g J/m over its minimum, %.2f %% of its "
+                     "energy scale E_ref = %.4g J/m (checks.energy_gain = %g %%); fastest particle id %lld at "
+                     "%.3g m/s", d->energy - s->Emin, 100.0 * gain, s->Eref, 100.0 * s->sc.chk_energy,
+                     (long long)P->id[d->ivmax], d->vmax);
+            return 1;
+        }
+        if (d->energy < s->Emin) s->Emin = d->energy;
+    }
+    if (d->rho_err > s->sc.chk_density && !s->warned_density) {
+        s->warned_density = 1;
+        char *msg = s->warning;
+        snprintf(msg, sizeof s->warning,
+                 "sph: warning: at t = %g s (step %ld) the density error max|rho/rho0 - 1| = %.3g (particle id "
+                 "%lld) exceeds checks.density_error = %g: c0 = %.3g m/s is too low for this flow (the weakly "
+                 "compressible model wants about 0.01, i.e. c0 >= 10 max|v| and c0^2 >> g H); raise physics.c0 "
+                 "or physics.c0_vmax\n",
+                 s->t, s->step, d->rho_err, (long long)P->id[d->irho], s->sc.chk_density, s->c0);
+        if (s->log) fputs(msg, s->log), fflush(s->log);
+        fputs(msg, stderr); /* stderr, not stdout: a warning is seen even with --quiet */
+    }
+    return 0;
+}
