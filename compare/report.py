@@ -295,6 +295,11 @@ def _health(analyses: list[Analysis]) -> tuple[str, list[str], list[list[str]]]:
             mb = s.get("mass_balance") or {}
             checks = (f"mass balance (in - out - storage) / in {_f(100 * mb['error_with_storage'], '+.4f')} %"
                       if mb.get("error_with_storage") is not None else "mass balance: -")
+            h = s.get("health") or {}
+            if "U_max" in h:
+                checks += f"; max |U| {_f(h['U_max'], '.3g')} m/s"
+            if "alpha_min" in h:
+                checks += f"; alpha.water in [{_f(h['alpha_min'], '.2g')}, {_f(h['alpha_max'], '.6g')}]"
             notes = []
         f = s.get("failure")
         if f:

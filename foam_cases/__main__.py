@@ -97,20 +97,13 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _diagnose(run_dir: Path, s: dict) -> None:
-    """Say on stderr which application stopped the run, at what simulated time, and where its log is."""
-    logs = [f for f in run_dir.glob("log.*") if f.name != "log.Allrun"]
-    last = max(logs, key=lambda f: f.stat().st_mtime) if logs else run_dir / "log.Allrun"
-    app = last.name.removeprefix("log.") if logs else "Allrun"
-    t = None
-    try:
-        for line in last.read_text(errors="replace").splitlines():
-            if line.startswith("Time = "):
-                t = line.split("=", 1)[1].strip()
-    except OSError:
-        pass
-    when = f" at simulated time {t} s" if t else ""
-    print(f"foam_cases: {run_dir}: {app} {s['status']}{when}; see {last} (and {run_dir}/log.Allrun)",
-          file=sys.stderr)
+    """Say on stderr which application stopped the run, at what simulated time and step, where, and its log."""
+    f = s.get("failure") or {}
+    app, t = f.get("application", "Allrun"), f.get("time")
+    when = f" at simulated time {t} s (step {f.get('step')})" if t is not None else ""
+    co = f", last max Courant {f['courant_max']:.3g}" if f.get("courant_max") is not None else ""
+    print(f"foam_cases: {run_dir}: {app} {s['status']}{when}{co}; {f.get('hint', '')} "
+          f"(log: {f.get('log', run_dir / 'log.Allrun')}, and {run_dir}/log.Allrun)", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -322,6 +322,47 @@ class _HeadReader:
         self.h = [self.h[i] for i in order]
 
 
+ALPHA_BOUND_TOL = 0.01  # [-] how far alpha.water may leave [0, 1] before the driver stops the run
+
+
+class _HealthWatch:
+    """Incremental reader of the fieldMinMax record (postProcessing/health/*/fieldMinMax.dat) while the
+    solver runs: the first time step at which alpha.water leaves [-ALPHA_BOUND_TOL, 1 + ALPHA_BOUND_TOL]
+    (MULES no longer bounded: the time step is too large) or |U| is not finite."""
+
+    def __init__(self, run_dir: Path):
+        self.root = Path(run_dir) / "postProcessing" / "health"
+        self.pos: dict[Path, int] = {}
+        self.violation: dict | None = None
+
+    def update(self) -> dict | None:
+        if self.violation is not None or not self.root.is_dir():
+            return self.violation
+        for f in sorted(self.root.glob("*/fieldMinMax.dat")):
+            with f.open("rb") as fh:
+                fh.seek(self.pos.get(f, 0))
+                data = fh.read()
+            k = data.rfind(b"\n")
+            if k < 0:
+                continue
+            self.pos[f] = self.pos.get(f, 0) + k + 1  # complete lines only
+            for line in data[: k + 1].decode(errors="replace").splitlines():
+                m = _MINMAX.match(line)
+                if not m:
+                    continue
+                name, lo, hi = m[2], float(m[3]), float(m[5])
+                if name == "alpha.water" and (lo < -ALPHA_BOUND_TOL or hi > 1.0 + ALPHA_BOUND_TOL):
+                    bad, at = (lo, m[4]) if lo < -ALPHA_BOUND_TOL else (hi, m[6])
+                    self.violation = {"kind": "alpha_unbounded", "time": float(m[1]), "value": bad,
+                                      "at": [float(x) for x in at.split()][:2]}
+                elif name == "mag(U)" and not math.isfinite(hi):
+                    self.violation = {"kind": "non_finite", "time": float(m[1]), "value": hi,
+                                      "at": [float(x) for x in m[6].split()][:2]}
+                if self.violation:
+                    return self.violation
+        return None
+
+
 def read_head(run_dir: Path) -> tuple[np.ndarray, np.ndarray]:
     """Head series (t [s], head above the crest [m]) at the gauge of a run."""
     r = _HeadReader(run_dir)
@@ -370,6 +411,100 @@ def read_fluxes(run_dir: Path) -> dict[str, np.ndarray]:
     return {"t": t, "inflow": -inl[:, 2], "outflow": o, "volume": np.interp(t, vol[:, 0], vol[:, 1])}
 
 
+_MINMAX = re.compile(r"^(\S+)\s+(\S+)\s+(\S+)\s+\(([^)]*)\)\s+(\S+)\s+\(([^)]*)\)")
+
+
+def read_health(run_dir: Path) -> dict[str, dict[str, np.ndarray]]:
+    """The fieldMinMax record (postProcessing/health/<start>/fieldMinMax.dat, every time step) by field
+    ('mag(U)', 'p_rgh', 'alpha.water'): arrays 't', 'min', 'min_at' (n x 3 cell centres [m]), 'max', 'max_at'."""
+    rows: dict[str, list] = {}
+    root = Path(run_dir) / "postProcessing" / "health"
+    for f in sorted(root.glob("*/fieldMinMax.dat")) if root.is_dir() else []:
+        for line in f.read_text(errors="replace").splitlines():
+            m = _MINMAX.match(line)
+            if not m:
+                continue
+            try:
+                vals = (float(m[1]), float(m[3]), [float(x) for x in m[4].split()], float(m[5]),
+                        [float(x) for x in m[6].split()])
+            except ValueError:
+                continue
+            rows.setdefault(m[2], []).append(vals)
+    out = {}
+    for name, r in rows.items():
+        t, lo, lo_at, hi, hi_at = zip(*r)
+        out[name] = {"t": np.array(t), "min": np.array(lo), "min_at": np.array(lo_at), "max": np.array(hi),
+                     "max_at": np.array(hi_at)}
+    return out
+
+
+def _health_summary(hl: dict[str, dict[str, np.ndarray]]) -> dict:
+    """Peaks of the run: the largest |U| and where, and the bounds of alpha.water (MULES keeps it in
+    [0, 1] up to round-off)."""
+    out: dict = {}
+    u = hl.get("mag(U)")
+    if u is not None and u["t"].size:
+        k = int(np.nanargmax(np.where(np.isfinite(u["max"]), u["max"], -np.inf)))
+        out.update(U_max=float(u["max"][k]), U_max_at=[float(c) for c in u["max_at"][k][:2]], t_U_max=float(u["t"][k]))
+    a = hl.get("alpha.water")
+    if a is not None and a["t"].size:
+        out.update(alpha_min=float(np.nanmin(a["min"])), alpha_max=float(np.nanmax(a["max"])))
+    return out
+
+
+def _failure(run_dir: Path, hl: dict[str, dict[str, np.ndarray]], violation: dict | None = None) -> dict:
+    """Where and when a failed run stopped: the kind (the driver's health watch, else the solver's own
+    error), the application (the newest log.*), its last time and step, the last Courant numbers and
+    deltaT, the last recorded max |U| and its cell centre, and a hint."""
+    logs = [f for f in run_dir.glob("log.*") if f.name != "log.Allrun"]
+    last = max(logs, key=lambda f: f.stat().st_mtime) if logs else run_dir / "log.Allrun"
+    out: dict = {"application": last.name.removeprefix("log.") if logs else "Allrun", "log": str(last),
+                 "time": None, "step": None, "courant_max": None, "interface_courant_max": None, "deltaT": None}
+    steps = 0
+    try:
+        for line in last.read_text(errors="replace").splitlines():
+            if line.startswith("Time = "):
+                steps += 1
+                out["time"] = float(line.split("=", 1)[1])
+            elif line.startswith("Courant Number mean:"):
+                out["courant_max"] = float(line.rsplit("max:", 1)[1])
+            elif line.startswith("Interface Courant Number mean:"):
+                out["interface_courant_max"] = float(line.rsplit("max:", 1)[1])
+            elif line.startswith("deltaT = "):
+                out["deltaT"] = float(line.split("=", 1)[1])
+    except (OSError, ValueError, IndexError):
+        pass
+    out["step"] = steps or None
+    u = hl.get("mag(U)")
+    where = ""
+    if u is not None and u["t"].size:
+        out["U_max_last"] = float(u["max"][-1])
+        out["U_max_last_at"] = [float(c) for c in u["max_at"][-1][:2]]
+        where = " near ({:.3g}, {:.3g}) m".format(*out["U_max_last_at"])
+    if violation is not None:
+        v = violation
+        out["kind"] = v["kind"]
+        where = " near ({:.3g}, {:.3g}) m".format(*v["at"]) if len(v["at"]) == 2 else ""
+        if v["kind"] == "alpha_unbounded":
+            out["what"] = (f"alpha.water reached {v['value']:.4g} at t = {v['time']:.6g} s{where} (allowed "
+                           f"[{-ALPHA_BOUND_TOL:g}, {1 + ALPHA_BOUND_TOL:g}]); the driver then stopped interFoam at its "
+                           f"next poll (stopAt writeNow, within about a second: the state reached is written)")
+            out["hint"] = ("the time step is too large for MULES to keep alpha.water bounded: lower maxAlphaCo "
+                           "(<= 1) and maxCo in system/parameters")
+        else:
+            out["what"] = f"|U| became {v['value']} at t = {v['time']:.6g} s{where}"
+            out["hint"] = "lower maxCo / maxAlphaCo (system/parameters) or refine or smooth the mesh there"
+        return out
+    out["kind"] = "solver_error"
+    if out["application"] == "interFoam":
+        out["hint"] = (f"interFoam stopped at t = {out['time']} s (step {out['step']}); the largest |U| of the "
+                       f"last recorded step was{where}: lower maxCo / maxAlphaCo (system/parameters) or refine "
+                       f"or smooth the mesh there; see {last.name}")
+    else:
+        out["hint"] = f"{out['application']} failed before or around the solver: see {last.name} and log.Allrun"
+    return out
+
+
 def _time_mean(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> float | None:
     sel = (t >= t0) & (t <= t1)
     if sel.sum() < 2:
@@ -387,7 +522,8 @@ def _cells(run_dir: Path) -> int | None:
     return None
 
 
-def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, status: str) -> dict:
+def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, status: str,
+              violation: dict | None = None) -> dict:
     """Write RUN/head.csv and RUN/summary.json (atomically) and return the summary."""
     run_dir = Path(run_dir)
     t, h = read_head(run_dir)
@@ -399,6 +535,7 @@ def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, statu
     os.replace(tmp, run_dir / "head.csv")
     st = settle(t, h, **SETTLE)
     fx = read_fluxes(run_dir)
+    hl = read_health(run_dir)
     mass = {"inflow": None, "outflow": None, "storage_rate": None, "error": None, "error_with_storage": None}
     if st.settled and fx["t"].size:
         t0, t1 = st.window
@@ -430,10 +567,13 @@ def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, statu
         "head_measured": MEASURED_HEAD[q_key] if abs(q_key - p.Q) < 5e-4 else None,
         "head_rehbock": rehbock_head(p.Q, p.P, p.width, p.g),
         "mass_balance": mass,
+        "health": _health_summary(hl),
         "parameters": p.as_dict(),
         "status": status,
         "git_commit": _git_commit(),
     }
+    if status == "failed":
+        summary["failure"] = _failure(run_dir, hl, violation)
     tmp = run_dir / "summary.json.tmp"
     tmp.write_text(json.dumps(summary, indent=2) + "\n")
     os.replace(tmp, run_dir / "summary.json")
@@ -494,6 +634,7 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
         progress = sys.stderr.isatty()
     prog = _Progress(progress, p.endTime)
     heads = _HeadReader(run_dir)
+    watch = _HealthWatch(run_dir)
     t0 = time.monotonic()
     status = "failed"
     stop_requested = False
@@ -504,6 +645,9 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
             while proc.poll() is None:
                 time.sleep(1.0)
                 heads.update()
+                if watch.update() is not None and not stop_requested:
+                    _stop_now(run_dir)  # unphysical: stop now, writing the state it reached
+                    stop_requested = True
                 if heads.t:
                     prog.show(heads.t[-1], heads.h[-1], "interFoam")
                 else:
@@ -514,7 +658,8 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
                     if st.settled and heads.t[-1] >= st.t_settled + SETTLE["window"]:
                         _stop_now(run_dir)
                         stop_requested = True
-            status = "ok" if proc.returncode == 0 else "failed"
+            watch.update()
+            status = "ok" if proc.returncode == 0 and watch.violation is None else "failed"
         except KeyboardInterrupt:
             os.killpg(proc.pid, 15)
             try:
@@ -523,4 +668,4 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
                 os.killpg(proc.pid, 9)
             status = "interrupted"
     prog.done()
-    return summarize(run_dir, p, case, time.monotonic() - t0, status)
+    return summarize(run_dir, p, case, time.monotonic() - t0, status, watch.violation)

@@ -110,6 +110,7 @@ def test_the_report_lists_each_runs_health(runs, tmp_path):
     shutil.copytree(runs[1], foam)
     f = json.loads((foam / "summary.json").read_text())
     f["mass_balance"] = {"error_with_storage": -4.3e-7}
+    f["health"] = {"U_max": 9.06, "U_max_at": [1.05, -2.72], "t_U_max": 0.8, "alpha_min": -5.5e-6, "alpha_max": 1.0000068}
     (foam / "summary.json").write_text(json.dumps(f))
     out = tmp_path / "rep"
     assert main([str(sph), str(foam), "-o", str(out)]) == 0
@@ -118,5 +119,6 @@ def test_the_report_lists_each_runs_health(runs, tmp_path):
     row = next(ln for ln in table.splitlines() if ln.startswith("| sph-warned"))
     assert "max rho_err 25.00 %" in row and "max Mach 0.310" in row and "density error 0.25 > 0.2" in row
     assert "energy off (open scene)" in row
-    assert "-0.0000 %" in next(ln for ln in table.splitlines() if ln.startswith("| foam-A"))
+    vof = next(ln for ln in table.splitlines() if ln.startswith("| foam-A"))
+    assert "-0.0000 %" in vof and r"max \|U\| 9.06 m/s" in vof and "alpha.water in [-5.5e-06, 1.00001]" in vof
     assert "Run health" in (out / "index.html").read_text()

@@ -27,17 +27,28 @@ def _coarse(**kw) -> Parameters:
 @pytest.mark.parametrize("maxCo", [pytest.param(0.2, marks=pytest.mark.slow), 50.0])
 def test_courant_limit_from_small_to_far_beyond_one_stays_bounded(tmp_path, maxCo):
     """maxCo = maxAlphaCo = 0.2 and 50 (with maxDeltaT 0.1 s), 1 s on 8 cm cells: interFoam either
-    completes with a bounded head (between the floor and the top of the domain, finite) or the driver
-    reports failure; measured: both complete (interFoam's MULES and PIMPLE keep it bounded)."""
+    completes with a bounded head (between the floor and the top of the domain, finite) and alpha.water
+    in [0, 1] to 1 %, or the driver stops it with a diagnosis. Measured: at 50 the head stays bounded but
+    alpha.water reached -0.037 (MULES unbounded): the driver's health watch stops the run there."""
     p = _coarse(maxCo=maxCo, maxAlphaCo=maxCo, maxDeltaT=0.1)
     s = run(tmp_path / "r", p, case="co", stop_at_steady=False, progress=False)
-    if s["status"] == "failed":
-        return  # reported: acceptable at the extreme
+    if s["status"] == "failed":  # reported: acceptable at the extreme, if it says what, where and when
+        f = s["failure"]
+        print(f"maxCo {maxCo}: stopped: {f.get('what')}; {f['hint']}")
+        assert f["kind"] in ("alpha_unbounded", "non_finite", "solver_error") and f["time"] is not None, f
+        assert f["hint"] and (f["kind"] != "alpha_unbounded" or "maxAlphaCo" in f["hint"])
+        t, h = read_head(tmp_path / "r")
+        assert np.isfinite(h).all()  # what was written stays readable
+        return
     assert s["status"] == "ok"
     t, h = read_head(tmp_path / "r")
     assert t.size and np.isfinite(h).all() and (h > -p.P).all() and (h < p.y_top).all()
     steps = sum(1 for line in (tmp_path / "r" / "log.interFoam").read_text().splitlines() if line.startswith("Time ="))
-    print(f"maxCo {maxCo}: {steps} time steps for 1 s, last head {h[-1]:.3f} m")
+    hl = s["health"]  # the fieldMinMax record of every step
+    print(f"maxCo {maxCo}: {steps} time steps for 1 s, last head {h[-1]:.3f} m; max |U| {hl['U_max']:.2f} m/s at "
+          f"{hl['U_max_at']}, alpha.water in [{hl['alpha_min']:.3g}, {hl['alpha_max']:.6g}]")
+    assert math.isfinite(hl["U_max"]) and hl["U_max"] < 2 * math.sqrt(2 * 9.81 * (p.y_top + p.P))  # < 2x free fall
+    assert -0.01 < hl["alpha_min"] and hl["alpha_max"] < 1.01  # MULES keeps alpha bounded
 
 
 @pytest.mark.parametrize("Q", [0.056, 0.2])
@@ -80,6 +91,10 @@ def test_an_interfoam_crash_is_caught_and_reported(tmp_path):
     assert (out / "head.csv").read_text().startswith("t,head")
     assert t.size == 0 or np.isfinite(h).all()
     assert (out / "case.foam").exists()
+    f = s["failure"]  # where and when: the application, time, step, the last max |U| and its cell centre
+    print(f"crash: {f}")
+    assert f["application"] == "interFoam" and f["time"] > 0 and f["step"] >= 1 and f["courant_max"] is not None
+    assert len(f["U_max_last_at"]) == 2 and "maxCo" in f["hint"] and "near (" in f["hint"]
 
 
 def test_an_interfoam_crash_is_diagnosed_on_stderr(tmp_path):
@@ -94,4 +109,4 @@ def test_an_interfoam_crash_is_diagnosed_on_stderr(tmp_path):
     r = subprocess.run([sys.executable, "-m", "foam_cases", "--cell", "0.08", "--t-end", "30", "-o", str(out),
                         "--quiet"], cwd=REPO, capture_output=True, text=True, timeout=300, env=env)
     assert r.returncode != 0
-    assert "interFoam" in r.stderr and "log.interFoam" in r.stderr
+    assert "interFoam" in r.stderr and "log.interFoam" in r.stderr and "(step " in r.stderr, r.stderr
