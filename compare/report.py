@@ -310,6 +310,20 @@ def _health(analyses: list[Analysis]) -> tuple[str, list[str], list[list[str]]]:
             ["run", "solver", "status", "checks", "warnings / failure"], rows)
 
 
+def _sweep_page(out: Path) -> tuple[str, str]:
+    """(markdown, html) of the link to the speed-accuracy page (`make sweep` writes reports/sweep beside
+    this report), or how to make it."""
+    page = out.parent / "sweep" / "index.html"
+    if page.is_file():
+        when = _dt.datetime.fromtimestamp(page.stat().st_mtime, _dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+        text = ("The speed-accuracy sweep (error against core-seconds for both solvers and scenes, the cheapest "
+                f"run per accuracy level, the paper's cost): ../sweep/index.html, written {when} by `make sweep`.")
+        return (text.replace("../sweep/index.html", "[../sweep/index.html](../sweep/index.html)"),
+                html.escape(text).replace("../sweep/index.html", '<a href="../sweep/index.html">../sweep/index.html</a>'))
+    text = "No speed-accuracy sweep beside this report yet: `make sweep` writes it to ../sweep/."
+    return text, html.escape(text)
+
+
 def _md_table(header: list[str], rows: list[list[str]]) -> str:
     esc = [[c.replace("|", "\\|") for c in r] for r in rows]
     return "\n".join(["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
@@ -370,6 +384,8 @@ def write_report(analyses: list[Analysis], out: str | Path) -> Report:
               _INTRO, ""]
         for title, hdr, rows in tables:
             md += [f"## {title}", "", _md_table(hdr, rows), ""]
+        sweep = _sweep_page(out)
+        md += ["## Speed and accuracy", "", sweep[0], ""]
         md += ["## Figures", ""]
         for f in figs:
             md += [f"![{f.caption}]({f.name})", "", f"*{f.caption}*", ""]
@@ -378,6 +394,7 @@ def write_report(analyses: list[Analysis], out: str | Path) -> Report:
                 f"<p>{html.escape(stamp)}. Runs: {html.escape(runs)}.</p>", f"<p>{html.escape(_INTRO)}</p>"]
         for title, hdr, rows in tables:
             body += [f"<h2>{html.escape(title)}</h2>", _html_table(hdr, rows)]
+        body += ["<h2>Speed and accuracy</h2>", f"<p>{sweep[1]}</p>"]
         body.append("<h2>Figures</h2>")
         for f in figs:
             b64 = base64.b64encode((tmp / f.name).read_bytes()).decode("ascii")

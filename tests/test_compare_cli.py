@@ -122,3 +122,15 @@ def test_the_report_lists_each_runs_health(runs, tmp_path):
     vof = next(ln for ln in table.splitlines() if ln.startswith("| foam-A"))
     assert "-0.0000 %" in vof and r"max \|U\| 9.06 m/s" in vof and "alpha.water in [-5.5e-06, 1.00001]" in vof
     assert "Run health" in (out / "index.html").read_text()
+
+
+def test_the_report_links_the_sweep_page_beside_it(runs, tmp_path):
+    out = tmp_path / "reports" / "default"
+    assert main([str(runs[0]), str(runs[1]), "-o", str(out)]) == 0
+    assert "`make sweep` writes it" in (out / "report.md").read_text()
+    sweep = tmp_path / "reports" / "sweep"
+    sweep.mkdir()
+    (sweep / "index.html").write_text("<html></html>")
+    assert main([str(runs[0]), str(runs[1]), "-o", str(out)]) == 0
+    assert "[../sweep/index.html](../sweep/index.html)" in (out / "report.md").read_text()
+    assert '<a href="../sweep/index.html">' in (out / "index.html").read_text()
