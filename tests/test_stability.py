@@ -1,7 +1,7 @@
 """The SPH core at the edges of its operating envelope (issue 6): each case either stays physical or stops
 with a clear diagnosis. Small scenes (a still-water tank, the dam break, the coarse trimmed weir) so the
 fast part takes seconds per case; long ones carry @pytest.mark.slow (make test-slow). The measured envelope
-is written up in the README section "Stable operating envelope" (team file envelope.md).
+is written up in the README section "Stable operating envelope".
 
 Physical yardsticks used here:
 - still water of depth H: max |v| after the start-up transient < 0.05 sqrt(g H) (spurious currents);
