@@ -323,6 +323,20 @@ class _HeadReader:
 
 
 ALPHA_BOUND_TOL = 0.01  # [-] how far alpha.water may leave [0, 1] before the driver stops the run
+_MINMAX = re.compile(r"^(\S+)\s+(\S+)\s+(\S+)\s+\(([^)]*)\)\s+(\S+)\s+\(([^)]*)\)")
+
+
+def _minmax_row(line: str) -> tuple[str, float, float, list[float], float, list[float]] | None:
+    """One row of fieldMinMax.dat (`location true`): (field, t, min, min_at, max, max_at), the locations
+    cell centres [x, y, z] [m]; None for a header, a partial or a malformed line."""
+    m = _MINMAX.match(line)
+    if not m:
+        return None
+    try:
+        return (m[2], float(m[1]), float(m[3]), [float(x) for x in m[4].split()], float(m[5]),
+                [float(x) for x in m[6].split()])
+    except ValueError:
+        return None
 
 
 class _HealthWatch:
@@ -347,17 +361,15 @@ class _HealthWatch:
                 continue
             self.pos[f] = self.pos.get(f, 0) + k + 1  # complete lines only
             for line in data[: k + 1].decode(errors="replace").splitlines():
-                m = _MINMAX.match(line)
-                if not m:
+                row = _minmax_row(line)
+                if row is None:
                     continue
-                name, lo, hi = m[2], float(m[3]), float(m[5])
+                name, t, lo, lo_at, hi, hi_at = row
                 if name == "alpha.water" and (lo < -ALPHA_BOUND_TOL or hi > 1.0 + ALPHA_BOUND_TOL):
-                    bad, at = (lo, m[4]) if lo < -ALPHA_BOUND_TOL else (hi, m[6])
-                    self.violation = {"kind": "alpha_unbounded", "time": float(m[1]), "value": bad,
-                                      "at": [float(x) for x in at.split()][:2]}
+                    bad, at = (lo, lo_at) if lo < -ALPHA_BOUND_TOL else (hi, hi_at)
+                    self.violation = {"kind": "alpha_unbounded", "time": t, "value": bad, "at": at[:2]}
                 elif name == "mag(U)" and not math.isfinite(hi):
-                    self.violation = {"kind": "non_finite", "time": float(m[1]), "value": hi,
-                                      "at": [float(x) for x in m[6].split()][:2]}
+                    self.violation = {"kind": "non_finite", "time": t, "value": hi, "at": hi_at[:2]}
                 if self.violation:
                     return self.violation
         return None
@@ -411,9 +423,6 @@ def read_fluxes(run_dir: Path) -> dict[str, np.ndarray]:
     return {"t": t, "inflow": -inl[:, 2], "outflow": o, "volume": np.interp(t, vol[:, 0], vol[:, 1])}
 
 
-_MINMAX = re.compile(r"^(\S+)\s+(\S+)\s+(\S+)\s+\(([^)]*)\)\s+(\S+)\s+\(([^)]*)\)")
-
-
 def read_health(run_dir: Path) -> dict[str, dict[str, np.ndarray]]:
     """The fieldMinMax record (postProcessing/health/<start>/fieldMinMax.dat, every time step) by field
     ('mag(U)', 'p_rgh', 'alpha.water'): arrays 't', 'min', 'min_at' (n x 3 cell centres [m]), 'max', 'max_at'."""
@@ -421,15 +430,9 @@ def read_health(run_dir: Path) -> dict[str, dict[str, np.ndarray]]:
     root = Path(run_dir) / "postProcessing" / "health"
     for f in sorted(root.glob("*/fieldMinMax.dat")) if root.is_dir() else []:
         for line in f.read_text(errors="replace").splitlines():
-            m = _MINMAX.match(line)
-            if not m:
-                continue
-            try:
-                vals = (float(m[1]), float(m[3]), [float(x) for x in m[4].split()], float(m[5]),
-                        [float(x) for x in m[6].split()])
-            except ValueError:
-                continue
-            rows.setdefault(m[2], []).append(vals)
+            row = _minmax_row(line)
+            if row is not None:
+                rows.setdefault(row[0], []).append(row[1:])
     out = {}
     for name, r in rows.items():
         t, lo, lo_at, hi, hi_at = zip(*r)

@@ -41,8 +41,8 @@ void health_init(Sim *s)
     }
     Diagnostics d;
     sim_diagnostics(s, &d);
-    s->E0 = s->Emin = d.energy;
-    s->Eref = d.energy; /* measured from the lowest fluid point: all of it can be released */
+    /* E at t = 0 is also the scale: measured from the lowest fluid point, all of it can be released */
+    s->Eref = s->Emin = d.energy;
     s->energy_on = s->sc.ninlets == 0 && s->sc.noutlets == 0 && isfinite(s->Eref) && s->Eref > 0.0;
     s->gain_max = 0.0;
     s->rho_err_max = 0.0, s->t_rho_err_max = 0.0;
@@ -83,15 +83,14 @@ int health_check(Sim *s, const Diagnostics *d)
     }
     if (d->rho_err > s->sc.chk_density && !s->warned_density) {
         s->warned_density = 1;
-        char *msg = s->warning;
-        snprintf(msg, sizeof s->warning,
-                 "sph: warning: at t = %g s (step %ld) the density error max|rho/rho0 - 1| = %.3g (particle id "
+        snprintf(s->warning, sizeof s->warning,
+                 "at t = %g s (step %ld) the density error max|rho/rho0 - 1| = %.3g (particle id "
                  "%lld) exceeds checks.density_error = %g: c0 = %.3g m/s is too low for this flow (the weakly "
                  "compressible model wants about 0.01, i.e. c0 >= 10 max|v| and c0^2 >> g H); raise physics.c0 "
-                 "or physics.c0_vmax\n",
+                 "or physics.c0_vmax",
                  s->t, s->step, d->rho_err, (long long)P->id[d->irho], s->sc.chk_density, s->c0);
-        if (s->log) fputs(msg, s->log), fflush(s->log);
-        fputs(msg, stderr); /* stderr, not stdout: a warning is seen even with --quiet */
+        if (s->log) fprintf(s->log, "sph: warning: %s\n", s->warning), fflush(s->log);
+        fprintf(stderr, "sph: warning: %s\n", s->warning); /* stderr, not stdout: seen even with --quiet */
     }
     return 0;
 }

@@ -201,12 +201,7 @@ static int write_summary(const char *dir, const Sim *s, const char *status, cons
         cJSON_AddStringToObject(hj, "energy_check_off", "the scene has inlets or outlets (open system)");
     }
     cJSON *wj = cJSON_AddArrayToObject(hj, "warnings");
-    if (s->warned_density) {
-        char w[400];
-        snprintf(w, sizeof w, "%s", s->warning + (strncmp(s->warning, "sph: warning: ", 14) == 0 ? 14 : 0));
-        w[strcspn(w, "\n")] = '\0';
-        cJSON_AddItemToArray(wj, cJSON_CreateString(w));
-    }
+    if (s->warned_density) cJSON_AddItemToArray(wj, cJSON_CreateString(s->warning));
     if (strcmp(status, "failed") == 0) {
         const int fail_index = s->fail.index;
         cJSON *f = cJSON_AddObjectToObject(o, "failure");
@@ -414,11 +409,6 @@ int sim_run(const char *scene_path, const RunOptions *opt)
     if (st.settled) logmsg(s, "sph: steady at t = %g s, %s = %.4f m\n", st.t_settled, sc->steady_probe, st.mean);
     if (s->log) fclose(s->log);
     free(snapt), free(ser.t), free(ser.y);
-    particles_free(&s->P);
-    particles_free(&s->S);
-    cells_free(&s->cl);
-    free(s->tbuf);
-    walls_free(s);
-    scene_free(&s->sc);
+    sim_free(s);
     return strcmp(status, "failed") == 0 ? 1 : 0;
 }

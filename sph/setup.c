@@ -2,6 +2,7 @@
  * hydrostatic density, the automatic speed of sound and the Tait coefficient. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "sph.h"
@@ -244,4 +245,15 @@ int sim_setup(Sim *s, char *err, int errlen)
     cells_rebuild(s); /* sorted by cell, as every step starts; the health checks' wall energy needs it */
     health_init(s);
     return 0;
+}
+
+void sim_free(Sim *s)
+{
+    particles_free(&s->P);
+    particles_free(&s->S);
+    cells_free(&s->cl);
+    free(s->tbuf);
+    s->tbuf = NULL;
+    walls_free(s);
+    scene_free(&s->sc);
 }

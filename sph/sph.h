@@ -166,13 +166,13 @@ typedef struct {
     Failure fail;      /* set when a check stops the run */
     /* health checks (health.c) */
     double z_ref;      /* lowest fluid height along -g at t = 0 [m] (energy datum) */
-    double E0, Emin, Eref; /* energy at t = 0, running minimum, scale [J/m] */
+    double Eref, Emin; /* energy at t = 0 (the scale E_ref), running minimum [J/m] */
     int energy_on;     /* the energy check applies: no inlet and no outlet */
     double gain_max;   /* largest (E - Emin) / Eref seen [-] */
     double rho_err_max, t_rho_err_max; /* largest density error and when [-], [s] */
     double mach_max, t_mach_max;       /* largest max|v| / c0 and when [-], [s] */
     int warned_density; /* the density warning was given */
-    char warning[400];  /* its text (summary.json health.warnings) */
+    char warning[400];  /* its text, without the "sph: warning: " prefix (summary.json health.warnings) */
 } Sim;
 
 /* scene.c */
@@ -190,6 +190,7 @@ int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, 
 /* setup.c */
 double hydrostatic_density(const Sim *s, double depth); /* Tait inverted for p = rho0 g depth */
 int sim_setup(Sim *s, char *err, int errlen);
+void sim_free(Sim *s); /* every array sim_setup and the run allocated, and the scene */
 
 /* cells.c */
 void cells_init(CellList *cl, double x0, double y0, double x1, double y1, double size);
@@ -226,7 +227,7 @@ void sim_diagnostics(const Sim *s, Diagnostics *d);
 
 /* health.c: physical checks at every probe row (SCENE.md "Health checks") */
 double tait_energy(double rho, double rho0, double B, double gamma); /* internal energy per mass [J/kg] */
-void health_init(Sim *s);                        /* after sim_setup: datum, E0, Eref, which checks apply */
+void health_init(Sim *s);                        /* after sim_setup: datum, E_ref, which checks apply */
 int health_check(Sim *s, const Diagnostics *d);  /* 1: stop (s->fail filled); warnings go to the log */
 
 /* output.c */

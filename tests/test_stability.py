@@ -77,11 +77,23 @@ def dambreak(dx=0.04, t_end=1.0, **kw) -> dict:
                  [-0.2, -0.2, 4.2, 3.2], dx, t_end, probes=[("column", 0.01)], **kw)
 
 
+SCENES = {"still": tank, "dam": dambreak}  # the two closed test scenes, by the name the tests parametrize
+
+
 def run_core(d: Path, sc: dict, timeout: float = 120.0) -> subprocess.CompletedProcess:
     d.mkdir(parents=True, exist_ok=True)
     (d / "scene.json").write_text(json.dumps(sc))
     return subprocess.run([str(CORE), str(d / "scene.json"), "--quiet", "--threads", "1"], capture_output=True,
                           text=True, timeout=timeout)
+
+
+def stopped(d: Path, sc: dict, timeout: float = 120.0) -> tuple[subprocess.CompletedProcess, dict, dict]:
+    """Run the core on a scene it must stop: exit 1, summary.json status failed. Returns (the process,
+    summary.json, its failure record)."""
+    r = run_core(d, sc, timeout)
+    s = summary(d)
+    assert r.returncode == 1 and s["status"] == "failed", r.stdout + r.stderr
+    return r, s, s["failure"]
 
 
 def probes(d: Path) -> dict[str, np.ndarray]:
@@ -177,7 +189,7 @@ def test_cfl_at_the_stability_limit_keeps_the_energy(tmp_path, case):
     """cfl = 0.4, the top of the stable range: the run completes, the core's energy check (health.c) sees no
     gain, and still water stays still."""
     d = tmp_path / case
-    r = run_core(d, tank(cfl=0.4) if case == "still" else dambreak(cfl=0.4))
+    r = run_core(d, SCENES[case](cfl=0.4))
     assert r.returncode == 0, r.stdout + r.stderr
     h = summary(d)["health"]
     print(f"cfl 0.4 {case}: energy gain over its minimum {100 * h['energy_gain_max']:.3f} % of E_ref")
@@ -195,10 +207,7 @@ def test_cfl_beyond_the_stability_limit_stops_with_a_diagnosis(tmp_path, case):
     7 m/s, the dam break +147 J/m). The core stops within the first 0.1 s: exit 1, status failed, kind
     energy_growth, the hint names numerics.cfl; what was written so far opens."""
     d = tmp_path / case
-    r = run_core(d, tank(cfl=1.0) if case == "still" else dambreak(cfl=1.0))
-    s = summary(d)
-    assert r.returncode == 1 and s["status"] == "failed", r.stdout + r.stderr
-    f = s["failure"]
+    r, s, f = stopped(d, SCENES[case](cfl=1.0))
     print(f"cfl 1.0 {case}: stopped at t = {f['time']:.3f} s: {f['what']}")
     assert f["kind"] == "energy_growth" and "numerics.cfl" in f["hint"] and f["time"] < 0.1
     assert "FAILED (energy_growth)" in r.stderr
@@ -238,11 +247,7 @@ def test_density_error_grows_as_the_sound_speed_falls(tmp_path):
 def test_a_sound_speed_below_the_flow_speed_stops_the_run(tmp_path):
     """c0 = 2 m/s for still water 0.5 m deep (sqrt(2 g H) = 3.1 m/s): the start-up motion outruns the speed of
     sound (max |v| > c0) and the core stops: kind mach, the hint names physics.c0."""
-    d = tmp_path / "c0_2"
-    r = run_core(d, tank(t_end=1.5, physics={"c0": 2.0}))
-    s = summary(d)
-    assert r.returncode == 1 and s["status"] == "failed"
-    f = s["failure"]
+    _, s, f = stopped(tmp_path / "c0_2", tank(t_end=1.5, physics={"c0": 2.0}))
     print(f"c0 = 2 m/s: stopped at t = {f['time']:.3f} s: {f['what']}")
     assert f["kind"] == "mach" and "physics.c0" in f["hint"]
     assert s["health"]["warnings"]  # the density error (78 %) was reported before
@@ -269,16 +274,11 @@ def test_no_viscosity_at_all_grows_noise_and_is_stopped(tmp_path, case):
     amplifies (the total energy climbs about 3 % of E_ref per second in the dam break while the mechanical
     energy falls: it goes into pressure noise, max |v| reached 8 m/s). The core stops it: kind
     energy_growth, and the hint names numerics.alpha and delta-SPH (either cures it)."""
-    d = tmp_path / case
-    r = run_core(d, tank(alpha=0.0) if case == "still" else dambreak(alpha=0.0))
-    s = summary(d)
-    assert r.returncode == 1 and s["status"] == "failed", r.stdout + r.stderr
-    f = s["failure"]
+    _, s, f = stopped(tmp_path / case, SCENES[case](alpha=0.0))
     print(f"alpha 0 {case}: stopped at t = {f['time']:.2f} s: {f['what']}")
     assert f["kind"] == "energy_growth" and "numerics.alpha" in f["hint"] and "delta" in f["hint"]
     cured = tmp_path / f"{case}_delta"
-    sc = tank(alpha=0.0, density="delta") if case == "still" else dambreak(alpha=0.0, density="delta")
-    assert run_core(cured, sc).returncode == 0
+    assert run_core(cured, SCENES[case](alpha=0.0, density="delta")).returncode == 0
 
 
 def test_still_water_without_viscosity_is_not_still(tmp_path):
@@ -416,10 +416,7 @@ def test_fluid_through_a_wall_stops_the_run_naming_the_wall(tmp_path):
     sc["physics"]["c0"] = 12.0
     sc["numerics"]["boundary"] = "dynamic"
     d = tmp_path / "through"
-    r = run_core(d, sc, timeout=60)
-    s = summary(d)
-    assert r.returncode == 1 and s["status"] == "failed", r.stdout + r.stderr
-    f = s["failure"]
+    _, s, f = stopped(d, sc, timeout=60)
     print(f"10 m/s at the plate, c0 = 12 m/s: stopped at t = {f['time']:.4f} s: {f['what']}")
     assert f["kind"] == "wall_crossing" and "crossed wall" in f["what"] and "wall" in f["hint"]
     assert s["particles"]["crossed_wall"] == 1

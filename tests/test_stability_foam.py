@@ -68,20 +68,29 @@ def test_zero_discharge_is_refused_before_meshing(tmp_path):
     assert not out.exists()
 
 
-def test_an_interfoam_crash_is_caught_and_reported(tmp_path):
-    """interFoam dying of a floating-point exception mid-run (simulated: the real solver killed with
-    SIGFPE after a few seconds, as `trapFpe` does on a blow-up): exit non-zero, summary.json status
-    'failed', what was written (head.csv, case.foam, the time directories) stays readable."""
+@pytest.fixture(scope="module")
+def crashed(tmp_path_factory):
+    """One weir run whose interFoam dies of SIGFPE after 4 s of wall time (the real solver under `timeout`,
+    as `trapFpe` ends a blow-up); both crash tests read it. Returns (CompletedProcess, run directory)."""
+    tmp = tmp_path_factory.mktemp("crash")
     real = shutil.which("interFoam")
-    fake = tmp_path / "bin"
+    fake = tmp / "bin"
     fake.mkdir()
     w = fake / "interFoam"
     w.write_text(f"#!/bin/sh\nexec timeout --preserve-status -s FPE 4 {real} \"$@\"\n")
     w.chmod(w.stat().st_mode | stat.S_IEXEC)
-    out = tmp_path / "crash"
+    out = tmp / "crash"
     env = {**os.environ, "PATH": f"{fake}{os.pathsep}{os.environ['PATH']}"}
     r = subprocess.run([sys.executable, "-m", "foam_cases", "--cell", "0.08", "--t-end", "30", "-o", str(out),
                         "--quiet"], cwd=REPO, capture_output=True, text=True, timeout=300, env=env)
+    return r, out
+
+
+def test_an_interfoam_crash_is_caught_and_reported(crashed):
+    """interFoam dying of a floating-point exception mid-run (simulated: the real solver killed with
+    SIGFPE after a few seconds, as `trapFpe` does on a blow-up): exit non-zero, summary.json status
+    'failed', what was written (head.csv, case.foam, the time directories) stays readable."""
+    r, out = crashed
     assert r.returncode != 0
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "failed"
@@ -97,16 +106,7 @@ def test_an_interfoam_crash_is_caught_and_reported(tmp_path):
     assert len(f["U_max_last_at"]) == 2 and "maxCo" in f["hint"] and "near (" in f["hint"]
 
 
-def test_an_interfoam_crash_is_diagnosed_on_stderr(tmp_path):
-    real = shutil.which("interFoam")
-    fake = tmp_path / "bin"
-    fake.mkdir()
-    w = fake / "interFoam"
-    w.write_text(f"#!/bin/sh\nexec timeout --preserve-status -s FPE 4 {real} \"$@\"\n")
-    w.chmod(w.stat().st_mode | stat.S_IEXEC)
-    out = tmp_path / "crash"
-    env = {**os.environ, "PATH": f"{fake}{os.pathsep}{os.environ['PATH']}"}
-    r = subprocess.run([sys.executable, "-m", "foam_cases", "--cell", "0.08", "--t-end", "30", "-o", str(out),
-                        "--quiet"], cwd=REPO, capture_output=True, text=True, timeout=300, env=env)
+def test_an_interfoam_crash_is_diagnosed_on_stderr(crashed):
+    r, _ = crashed
     assert r.returncode != 0
     assert "interFoam" in r.stderr and "log.interFoam" in r.stderr and "(step " in r.stderr, r.stderr

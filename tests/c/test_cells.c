@@ -52,7 +52,7 @@ int main(void)
         CHECK(mism == 0, "set %d: %ld particles with a different neighbour set", set, mism);
         CHECK(sorted_bad == 0, "set %d: %ld particles out of cell order", set, sorted_bad);
         free(a), free(b);
-        t_sim_free(&s);
+        sim_free(&s);
     }
     return t_report();
 }

@@ -28,6 +28,6 @@ int main(void)
         double p = eos_pressure(hydrostatic_density(&s, d), rho0, s.B, gam);
         CHECK(fabs(p - rho0 * 9.81 * d) < 1e-9 * (1 + p), "hydrostatic p at depth %g: %g vs %g", d, p, rho0 * 9.81 * d);
     }
-    t_sim_free(&s);
+    sim_free(&s);
     return t_report();
 }

@@ -70,7 +70,7 @@ static void conserved(BoundaryKind b, double tol)
     for (int k = 0; k < 400 && !bad; k++) {
         bad = sim_step(&s);
         sim_diagnostics(&s, &d);
-        worst = fmax(worst, fabs(d.energy - s.E0) / s.Eref);
+        worst = fmax(worst, fabs(d.energy - s.Eref) / s.Eref);
         ekin_max = fmax(ekin_max, d.ekin);
     }
     printf("inviscid column, %s walls, 400 steps to t = %.3f s: E_ref %.2f J/m, kinetic up to %.2f J/m, "
@@ -79,7 +79,7 @@ static void conserved(BoundaryKind b, double tol)
     CHECK(ekin_max > 0.05 * s.Eref, "the column did not collapse (kinetic %g of %g)", ekin_max, s.Eref);
     CHECK(worst < tol, "total energy drifts by %g of E_ref", worst);
     CHECK(health_check(&s, &d) == 0 && s.fail.kind == FAIL_NONE, "a healthy run passes");
-    t_sim_free(&s);
+    sim_free(&s);
 }
 
 static void fires(void)
@@ -99,7 +99,7 @@ static void fires(void)
     CHECK(health_check(&s, &d) == 1 && s.fail.kind == FAIL_MACH && s.fail.index == i, "Mach check (kind %d, index %d)",
           s.fail.kind, s.fail.index);
     printf("Mach: %s\n", s.fail.what);
-    t_sim_free(&s);
+    sim_free(&s);
     /* energy: every fluid particle given 0.2 sqrt(g L): kinetic ~ 2 % of E_ref, in a closed scene */
     column(&sc, 0.2, 0.02);
     CHECK(t_sim(&s, &sc) == 0, "setup");
@@ -110,18 +110,18 @@ static void fires(void)
     sim_diagnostics(&s, &d);
     CHECK(health_check(&s, &d) == 1 && s.fail.kind == FAIL_ENERGY, "energy check (kind %d)", s.fail.kind);
     printf("energy: %s\n", s.fail.what);
-    t_sim_free(&s);
+    sim_free(&s);
     /* density: a 30 % compressed particle warns (checks.density_error 0.2) and goes on */
     column(&sc, 0.2, 0.02);
     CHECK(t_sim(&s, &sc) == 0, "setup");
     s.P.rho[i] = 1.3 * sc.rho0;
     sim_diagnostics(&s, &d);
     CHECK(d.irho == i && fabs(d.rho_err - 0.3) < 1e-12, "rho_err %g at %d", d.rho_err, d.irho);
-    s.E0 = s.Emin = d.energy; /* the compressed particle's internal energy is not a gain here */
+    s.Emin = d.energy; /* the compressed particle's internal energy is not a gain here */
     CHECK(health_check(&s, &d) == 0 && s.warned_density && strstr(s.warning, "physics.c0"),
           "density warning (warned %d)", s.warned_density);
     CHECK(fabs(s.rho_err_max - 0.3) < 1e-12, "peak recorded %g", s.rho_err_max);
-    t_sim_free(&s);
+    sim_free(&s);
     /* an outlet makes it an open scene: no energy check */
     column(&sc, 0.2, 0.02);
     sc.noutlets = 1;
@@ -130,7 +130,7 @@ static void fires(void)
     memcpy(sc.outlets[0].box, b, sizeof b);
     CHECK(t_sim(&s, &sc) == 0, "setup");
     CHECK(!s.energy_on, "energy check must be off with an outlet");
-    t_sim_free(&s);
+    sim_free(&s);
 }
 
 int main(void)

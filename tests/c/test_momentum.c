@@ -30,7 +30,7 @@ static void run(IntegratorKind integ, KernelKind kern, ViscKind visc, DensityKin
            scheme_name(DENSITY_NAMES, dens), P->n, s.t, rel);
     CHECK(P->n == n0 && s.n_lost == 0, "particles %d -> %d", n0, P->n);
     CHECK(rel < 1e-12, "momentum drift %g", rel);
-    t_sim_free(&s);
+    sim_free(&s);
 }
 
 /* a non-finite state is detected at once and the particle is named */
@@ -45,7 +45,7 @@ static void nonfinite(void)
     int r = sim_step(&s);
     /* the NaN spreads to the neighbours within the step: any of them may be the first one reported */
     CHECK(r > 0 && !(isfinite(s.P.vx[r - 1]) && isfinite(s.P.rho[r - 1])), "non-finite velocity not reported (%d)", r);
-    t_sim_free(&s);
+    sim_free(&s);
 }
 
 /* the symmetric pair loop (each pair once, per-thread accumulators) and the gather loop (each pair from
@@ -88,7 +88,7 @@ static void sym_vs_gather(BoundaryKind b, KernelKind kern, ViscKind visc, Densit
            scheme_name(DENSITY_NAMES, dens), ea / amax, ed / dmax, em);
     CHECK(ea < 1e-12 * amax && ed < 1e-12 * dmax && em < 1e-12, "symmetric and gather loops differ");
     free(a);
-    t_sim_free(&s);
+    sim_free(&s);
 }
 
 int main(void)

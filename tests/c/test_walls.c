@@ -50,6 +50,6 @@ int main(void)
     /* moving back to where it was: no crossing */
     P->x[c] = P->x0[c] = 0.29;
     CHECK(walls_check(&s) == 0, "no crossing after the particle is back");
-    t_sim_free(&s);
+    sim_free(&s);
     return t_report();
 }

@@ -74,14 +74,4 @@ static inline int t_sim(Sim *s, const Scene *sc)
     return r;
 }
 
-static inline void t_sim_free(Sim *s)
-{
-    particles_free(&s->P);
-    particles_free(&s->S);
-    cells_free(&s->cl);
-    free(s->tbuf);
-    walls_free(s);
-    scene_free(&s->sc);
-}
-
 #endif
