@@ -97,6 +97,7 @@ _SPEC: list[tuple[str, str, str, str]] = [
     ("", "maxAlphaCo", "-", "interface Courant number limit"),
     ("", "maxDeltaT", "s", "largest time step"),
     ("", "nProcs", "-", "MPI ranks (decomposePar, method simple: slabs along x)"),
+    ("Health", "alphaTol", "-", "interFoam stops (runTimeControl) once alpha.water leaves [-alphaTol, 1 + alphaTol]"),
 ]
 
 _DERIVED = """\
@@ -110,6 +111,8 @@ gaugeTop    #eval{ $y_top - 1e-6 };    // upper end of the gauge column [m]
 gNeg        #eval{ -$g };              // [m/s^2]
 ventX0      #eval{ 0.5*$t_plate };     // a box around the plate's downstream face, x = t_plate [m]
 ventX1      #eval{ 1.5*$t_plate };
+alphaLow    #eval{ -$alphaTol };       // bounds of alpha.water for runTimeControl (controlDict) [-]
+alphaHigh   #eval{ 1 + $alphaTol };
 """
 
 
@@ -147,6 +150,7 @@ class Parameters:
     maxAlphaCo: float = 0.9
     maxDeltaT: float = 0.01
     nProcs: int = 1
+    alphaTol: float = 0.01
 
     @classmethod
     def for_cell(cls, lc: float, **kw) -> "Parameters":
@@ -161,7 +165,7 @@ class Parameters:
             raise ParameterError(f"{source}: {key}: {what} (got {getattr(self, key)!r})")
         for key in ("Q", "z", "P", "L_res", "t_plate", "x_down", "y_top", "width", "lc", "lc_far",
                     "lc_plate", "rho_water", "nu_water", "rho_air", "nu_air", "g", "endTime",
-                    "writeInterval", "probeInterval", "maxCo", "maxAlphaCo", "maxDeltaT"):
+                    "writeInterval", "probeInterval", "maxCo", "maxAlphaCo", "maxDeltaT", "alphaTol"):
             v = getattr(self, key)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 bad(key, "must be a finite number > 0")
@@ -322,7 +326,6 @@ class _HeadReader:
         self.h = [self.h[i] for i in order]
 
 
-ALPHA_BOUND_TOL = 0.01  # [-] how far alpha.water may leave [0, 1] before the driver stops the run
 _MINMAX = re.compile(r"^(\S+)\s+(\S+)\s+(\S+)\s+\(([^)]*)\)\s+(\S+)\s+\(([^)]*)\)")
 
 
@@ -336,42 +339,6 @@ def _minmax_row(line: str) -> tuple[str, float, float, list[float], float, list[
         return (m[2], float(m[1]), float(m[3]), [float(x) for x in m[4].split()], float(m[5]),
                 [float(x) for x in m[6].split()])
     except ValueError:
-        return None
-
-
-class _HealthWatch:
-    """Incremental reader of the fieldMinMax record (postProcessing/health/*/fieldMinMax.dat) while the
-    solver runs: the first time step at which alpha.water leaves [-ALPHA_BOUND_TOL, 1 + ALPHA_BOUND_TOL]
-    (MULES no longer bounded: the time step is too large) or |U| is not finite."""
-
-    def __init__(self, run_dir: Path):
-        self.root = Path(run_dir) / "postProcessing" / "health"
-        self.pos: dict[Path, int] = {}
-        self.violation: dict | None = None
-
-    def update(self) -> dict | None:
-        if self.violation is not None or not self.root.is_dir():
-            return self.violation
-        for f in sorted(self.root.glob("*/fieldMinMax.dat")):
-            with f.open("rb") as fh:
-                fh.seek(self.pos.get(f, 0))
-                data = fh.read()
-            k = data.rfind(b"\n")
-            if k < 0:
-                continue
-            self.pos[f] = self.pos.get(f, 0) + k + 1  # complete lines only
-            for line in data[: k + 1].decode(errors="replace").splitlines():
-                row = _minmax_row(line)
-                if row is None:
-                    continue
-                name, t, lo, lo_at, hi, hi_at = row
-                if name == "alpha.water" and (lo < -ALPHA_BOUND_TOL or hi > 1.0 + ALPHA_BOUND_TOL):
-                    bad, at = (lo, lo_at) if lo < -ALPHA_BOUND_TOL else (hi, hi_at)
-                    self.violation = {"kind": "alpha_unbounded", "time": t, "value": bad, "at": at[:2]}
-                elif name == "mag(U)" and not math.isfinite(hi):
-                    self.violation = {"kind": "non_finite", "time": t, "value": hi, "at": hi_at[:2]}
-                if self.violation:
-                    return self.violation
         return None
 
 
@@ -455,8 +422,27 @@ def _health_summary(hl: dict[str, dict[str, np.ndarray]]) -> dict:
     return out
 
 
-def _failure(run_dir: Path, hl: dict[str, dict[str, np.ndarray]], violation: dict | None = None) -> dict:
-    """Where and when a failed run stopped: the kind (the driver's health watch, else the solver's own
+def _violation(hl: dict[str, dict[str, np.ndarray]], tol: float) -> dict | None:
+    """The first recorded step at which alpha.water left [-tol, 1 + tol] (interFoam's runTimeControl
+    stops there, controlDict `boundedLow`/`boundedHigh`) or |U| was not finite; None if there is none."""
+    found = []
+    a = hl.get("alpha.water")
+    if a is not None:
+        for vals, at, bad in ((a["min"], a["min_at"], a["min"] < -tol), (a["max"], a["max_at"], a["max"] > 1 + tol)):
+            if bad.any():
+                k = int(np.argmax(bad))
+                found.append({"kind": "alpha_unbounded", "time": float(a["t"][k]), "value": float(vals[k]),
+                              "at": [float(c) for c in at[k][:2]]})
+    u = hl.get("mag(U)")
+    if u is not None and (~np.isfinite(u["max"])).any():
+        k = int(np.argmax(~np.isfinite(u["max"])))
+        found.append({"kind": "non_finite", "time": float(u["t"][k]), "value": float(u["max"][k]),
+                      "at": [float(c) for c in u["max_at"][k][:2]]})
+    return min(found, key=lambda v: v["time"]) if found else None
+
+
+def _failure(run_dir: Path, hl: dict[str, dict[str, np.ndarray]], violation: dict | None, tol: float) -> dict:
+    """Where and when a failed run stopped: the kind (a health limit of the record, else the solver's own
     error), the application (the newest log.*), its last time and step, the last Courant numbers and
     deltaT, the last recorded max |U| and its cell centre, and a hint."""
     logs = [f for f in run_dir.glob("log.*") if f.name != "log.Allrun"]
@@ -490,8 +476,8 @@ def _failure(run_dir: Path, hl: dict[str, dict[str, np.ndarray]], violation: dic
         where = " near ({:.3g}, {:.3g}) m".format(*v["at"]) if len(v["at"]) == 2 else ""
         if v["kind"] == "alpha_unbounded":
             out["what"] = (f"alpha.water reached {v['value']:.4g} at t = {v['time']:.6g} s{where} (allowed "
-                           f"[{-ALPHA_BOUND_TOL:g}, {1 + ALPHA_BOUND_TOL:g}]); the driver then stopped interFoam at its "
-                           f"next poll (stopAt writeNow, within about a second: the state reached is written)")
+                           f"[{-tol:g}, {1 + tol:g}], alphaTol); interFoam stopped at that step (runTimeControl) "
+                           f"and wrote it")
             out["hint"] = ("the time step is too large for MULES to keep alpha.water bounded: lower maxAlphaCo "
                            "(<= 1) and maxCo in system/parameters")
         else:
@@ -525,8 +511,7 @@ def _cells(run_dir: Path) -> int | None:
     return None
 
 
-def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, status: str,
-              violation: dict | None = None) -> dict:
+def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, status: str) -> dict:
     """Write RUN/head.csv and RUN/summary.json (atomically) and return the summary."""
     run_dir = Path(run_dir)
     t, h = read_head(run_dir)
@@ -539,6 +524,9 @@ def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, statu
     st = settle(t, h, **SETTLE)
     fx = read_fluxes(run_dir)
     hl = read_health(run_dir)
+    violation = _violation(hl, p.alphaTol)
+    if violation is not None and status == "ok":  # interFoam ends normally when runTimeControl stops it
+        status = "failed"
     mass = {"inflow": None, "outflow": None, "storage_rate": None, "error": None, "error_with_storage": None}
     if st.settled and fx["t"].size:
         t0, t1 = st.window
@@ -576,7 +564,7 @@ def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, statu
         "git_commit": _git_commit(),
     }
     if status == "failed":
-        summary["failure"] = _failure(run_dir, hl, violation)
+        summary["failure"] = _failure(run_dir, hl, violation, p.alphaTol)
     tmp = run_dir / "summary.json.tmp"
     tmp.write_text(json.dumps(summary, indent=2) + "\n")
     os.replace(tmp, run_dir / "summary.json")
@@ -637,7 +625,6 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
         progress = sys.stderr.isatty()
     prog = _Progress(progress, p.endTime)
     heads = _HeadReader(run_dir)
-    watch = _HealthWatch(run_dir)
     t0 = time.monotonic()
     status = "failed"
     stop_requested = False
@@ -648,9 +635,6 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
             while proc.poll() is None:
                 time.sleep(1.0)
                 heads.update()
-                if watch.update() is not None and not stop_requested:
-                    _stop_now(run_dir)  # unphysical: stop now, writing the state it reached
-                    stop_requested = True
                 if heads.t:
                     prog.show(heads.t[-1], heads.h[-1], "interFoam")
                 else:
@@ -661,8 +645,7 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
                     if st.settled and heads.t[-1] >= st.t_settled + SETTLE["window"]:
                         _stop_now(run_dir)
                         stop_requested = True
-            watch.update()
-            status = "ok" if proc.returncode == 0 and watch.violation is None else "failed"
+            status = "ok" if proc.returncode == 0 else "failed"
         except KeyboardInterrupt:
             os.killpg(proc.pid, 15)
             try:
@@ -671,4 +654,4 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
                 os.killpg(proc.pid, 9)
             status = "interrupted"
     prog.done()
-    return summarize(run_dir, p, case, time.monotonic() - t0, status, watch.violation)
+    return summarize(run_dir, p, case, time.monotonic() - t0, status)

@@ -29,7 +29,7 @@ def test_courant_limit_from_small_to_far_beyond_one_stays_bounded(tmp_path, maxC
     """maxCo = maxAlphaCo = 0.2 and 50 (with maxDeltaT 0.1 s), 1 s on 8 cm cells: interFoam either
     completes with a bounded head (between the floor and the top of the domain, finite) and alpha.water
     in [0, 1] to 1 %, or the driver stops it with a diagnosis. Measured: at 50 the head stays bounded but
-    alpha.water reached -0.037 (MULES unbounded): the driver's health watch stops the run there."""
+    alpha.water reached -0.037 (MULES unbounded): runTimeControl now stops the run there (alphaTol)."""
     p = _coarse(maxCo=maxCo, maxAlphaCo=maxCo, maxDeltaT=0.1)
     s = run(tmp_path / "r", p, case="co", stop_at_steady=False, progress=False)
     if s["status"] == "failed":  # reported: acceptable at the extreme, if it says what, where and when
