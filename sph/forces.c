@@ -174,6 +174,7 @@ void forces_compute_mode(Sim *s, int symmetric)
             s->tbuf_cap = s->P.cap, s->tbuf_threads = nt;
         }
         SYMMETRIC[kern][lam][del](s, &k); /* EOS, pairs, sums and body force in one parallel region */
+        contact_forces(s);                /* the wall geometry at short range (boundary_contact.h) */
     } else {
         eos_update(s);
         GATHER[kern][lam][del](s, &k);
@@ -183,6 +184,7 @@ void forces_compute_mode(Sim *s, int symmetric)
 #pragma omp parallel for schedule(static)
         for (int i = 0; i < n; i++)
             if (P->kind[i] == KIND_FLUID) P->ax[i] += gx, P->ay[i] += gy; /* body force S (Eq. 10) */
+        contact_forces(s);
     }
 }
 

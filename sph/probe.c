@@ -86,6 +86,7 @@ void sim_diagnostics(const Sim *s, Diagnostics *d)
             ei += m * tait_energy(P->rho[i], rho0, s->B, s->sc.gamma);
     }
     if (s->sc.boundary == BOUNDARY_REPULSIVE && s->cl.start) ei += repulsive_energy(s);
+    ei += contact_energy(s); /* the wall-contact potential (boundary_contact.h) */
     d->nfluid = nf, d->ekin = ek, d->energy = ek + ep + ei;
     d->vmax = nf ? sqrt(v2) : 0.0, d->rho_err = nf ? re : 0.0;
     d->ivmax = iv, d->irho = ir;

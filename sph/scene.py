@@ -37,11 +37,11 @@ PRESETS: dict[str, dict[str, Any]] = {
     # the paper (Sect. 3.2): cubic B-spline (Eq. 12), artificial viscosity (Eqs. 13-14), repulsive fixed
     # particles (Monaghan 1994), continuity density (Eq. 9), explicit Runge-Kutta.
     "paper": {"kernel": "cubic_spline", "viscosity": "artificial", "alpha": 0.1, "beta": 0.0,
-              "boundary": "repulsive", "density": "continuity", "integrator": "rk2"},
+              "boundary": "repulsive", "density": "continuity", "integrator": "rk2", "wall_contact": 0.0},
     # what the paper's conclusion asks for: Wendland C2 kernel, laminar viscosity, dynamic boundary
     # particles (Crespo et al. 2007), delta-SPH density diffusion (Molteni & Colagrossi 2009).
     "improved": {"kernel": "wendland_c2", "viscosity": "laminar", "alpha": 0.0, "beta": 0.0,
-                 "boundary": "dynamic", "density": "delta", "integrator": "rk2"},
+                 "boundary": "dynamic", "density": "delta", "integrator": "rk2", "wall_contact": 0.25},
 }
 
 _REQUIRED = object()  # schema default: the key must be given
@@ -140,6 +140,9 @@ SCHEMA: tuple[Key, ...] = (
     Key("numerics.density", "str", "", _P, "continuity (Eq. 9) or delta (delta-SPH diffusion)",
         allowed=DENSITIES),
     Key("numerics.delta", "float", "-", 0.1, "delta-SPH coefficient", lo=0.0),
+    Key("numerics.wall_contact", "float", "-", _P,
+        "range of the short-range contact force of the wall polylines, in dx (0: off; sph/README.md)",
+        lo=0.0, hi=0.5),
     Key("numerics.integrator", "str", "", _P, "time integrator", allowed=INTEGRATORS),
     Key("numerics.smoothing_length", "str", "", "constant", "smoothing length in space and time",
         allowed=SMOOTHING_LENGTHS),
@@ -195,6 +198,10 @@ SCHEMA: tuple[Key, ...] = (
         "initial water depth above the floor of the full (paper) reservoir; the initial level above the "
         "crest is z - P (P of the full domain) and stays the same in the trimmed domain", lo=0,
         lo_open=True),
+    Key("weir.start", "str", "", "table",
+        "initial state: table = the reservoir at rest at depth z (Table 1); weir_equations = the level of the "
+        "weir equations' head for Q with the nappe of Eqs. 1-2 already flowing (a warm start, sph/WEIR.md)",
+        allowed=("table", "weir_equations")),
     Key("weir.domain", "str", "", "trim", "full: the paper's domain; trim: the trimmed one (sph/WEIR.md)",
         allowed=("full", "trim")),
     Key("weir.inflow_top", "float", "m", 0.0,
@@ -220,7 +227,7 @@ SCHEMA: tuple[Key, ...] = (
     Key("weir.measured", "pairs", "[m^3/s, m]", [], "measured heads [[Q, h], ...] (Sect. 4, Table 2)"),
 )
 _BY_KEY = {k.key: k for k in SCHEMA}
-_SCHEME_KEYS = ("kernel", "viscosity", "alpha", "beta", "boundary", "density", "integrator")
+_SCHEME_KEYS = ("kernel", "viscosity", "alpha", "beta", "boundary", "density", "integrator", "wall_contact")
 
 
 def help_keys() -> str:
@@ -580,8 +587,8 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
     phys = s["physics"]
     out["physics"] = {k: phys[k] for k in ("rho0", "gravity", "gamma", "c0", "c0_vmax", "nu")}
     out["numerics"] = {k: num[k] for k in ("preset", "dx", "h_over_dx", "cfl", "kernel", "viscosity", "alpha",
-                                           "beta", "boundary", "density", "delta", "integrator",
-                                           "smoothing_length")}
+                                           "beta", "boundary", "density", "delta", "wall_contact",
+                                           "integrator", "smoothing_length")}
     out["checks"] = {k: s["checks"][k] for k in ("energy_gain", "mach", "density_error")}
     r = s["run"]
     out["run"] = {"t_end": r["t_end"], "snapshot_interval": r["snapshot_interval"],

@@ -68,6 +68,7 @@ typedef struct {
     BoundaryKind boundary;
     DensityKind density;
     double delta;      /* delta-SPH coefficient [-] */
+    double wall_contact; /* range of the wall-contact force / dx [-] (boundary_contact.h); 0 = off */
     IntegratorKind integrator;
     SmoothingKind smoothing;
     /* health checks (health.c, SCENE.md "Health checks") */
@@ -217,6 +218,10 @@ double sim_timestep(Sim *s);
 void walls_index(Sim *s);
 int walls_check(Sim *s); /* 0, or 1 + the index of the first fluid particle that crossed a wall (s->fail set) */
 void walls_free(Sim *s);
+
+/* contact.c: the short-range contact force of the wall polylines (boundary_contact.h) */
+void contact_forces(Sim *s);        /* adds it to the fluid accelerations */
+double contact_energy(const Sim *s); /* its potential energy, sum m U(d) [J/m] */
 
 /* openbc.c */
 void openbc_apply(Sim *s); /* inlet conversion/creation, outlet and domain removal */

@@ -407,15 +407,18 @@ polyline = [[0.5, 0.0], [0.5, 0.8]]
     assert not out.exists()
 
 
-def test_fluid_through_a_wall_stops_the_run_naming_the_wall(tmp_path):
+@pytest.mark.parametrize("contact", [0.0, 0.25])
+def test_fluid_through_a_wall_stops_the_run_naming_the_wall(tmp_path, contact):
     """Water thrown at 10 m/s at the one-line plate with c0 = 12 m/s (Mach 0.83, far below the rule's
     10 x): the dynamic plate cannot hold it and a particle goes through. The core stops in that step:
     kind wall_crossing, the wall and the path in `what`, a hint naming the wall; the last snapshot shows the
-    particle past the plate."""
+    particle past the plate. With the wall-contact force at the improved preset's range (0.25 dx) too: the
+    contact force keeps slow particles off the geometric wall, it does not hide a leak."""
     sc = _plate_scene(10.0)
     sc["physics"]["c0"] = 12.0
     sc["numerics"]["boundary"] = "dynamic"
-    d = tmp_path / "through"
+    sc["numerics"]["wall_contact"] = contact
+    d = tmp_path / f"through{contact:g}"
     _, s, f = stopped(d, sc, timeout=60)
     print(f"10 m/s at the plate, c0 = 12 m/s: stopped at t = {f['time']:.4f} s: {f['what']}")
     assert f["kind"] == "wall_crossing" and "crossed wall" in f["what"] and "wall" in f["hint"]
