@@ -1,9 +1,10 @@
 """Scores of an analysed run against the measurements, the weir equations and the paper's nappe equations.
 
 Heads: relative error (h_run - h_ref) / h_ref against the measured head at the run's discharge (when one was
-measured), each classical weir equation at the experiment's P = 2.8 m (always) and, for a model weir of
-another height (a trimmed domain), at the model's P too, and the paper's SPH heads at that discharge (a
-reference row, not a target). Nappes: deviations in y/h of the time-mean profile from Eq. 1 (upper, -1 < x/h < 2) and
+measured), each classical weir equation and their band (lowest to highest; 0 inside it) at the model's own
+weir height P (the yardstick of a model) and, for a model weir of another height than the experiment's
+(a trimmed domain), at the experiment's P = 2.8 m too; every row names its P. And the paper's SPH heads at
+that discharge (a reference row, not a target). Nappes: deviations in y/h of the time-mean profile from Eq. 1 (upper, -1 < x/h < 2) and
 Eq. 2 (lower, 0 < x/h < 1.5), on the stations inside those ranges, x and y divided by the run's OWN head
 (and, separately, by the measured head); the lower nappe's apex; the distance between SPH and VOF
 time-mean profiles at the same discharge.
@@ -102,14 +103,23 @@ def score_run(a: Analysis) -> RunScores:
     if hm is not None:
         refs.append({"name": "measured", "kind": "measurement", "head": hm, "rel_error": (h - hm) / hm})
     if run.Q:
-        for eq in WEIR_EQUATIONS:
-            he = eq.head(run.Q)
-            refs.append({"name": eq.name, "kind": "weir equation", "head": he, "rel_error": (h - he) / he})
-        if run.P is not None and abs(run.P - WEIR_HEIGHT) > 1e-6:  # a model weir of another height
+        # the weir equations at the model's own weir height first (the yardstick of a model), then at the
+        # experiment's P = 2.8 m where the model's differs (a trimmed domain); every name says its P
+        P_model = run.P if run.P is not None else WEIR_HEIGHT
+        heights = [(P_model, "weir equation")]
+        if abs(P_model - WEIR_HEIGHT) > 1e-6:
+            heights.append((WEIR_HEIGHT, "weir equation, experiment P"))
+        for P, kind in heights:
+            hs = []
             for eq in WEIR_EQUATIONS:
-                he = eq.head(run.Q, P=run.P)
-                refs.append({"name": f"{eq.name} at the model's P = {run.P:g} m", "kind": "weir equation, model P",
-                             "head": he, "rel_error": (h - he) / he})
+                he = eq.head(run.Q, P=P)
+                hs.append(he)
+                refs.append({"name": f"{eq.name} (P = {P:g} m)", "kind": kind, "P": P, "head": he,
+                             "rel_error": (h - he) / he})
+            lo, hi = min(hs), max(hs)
+            off = (h - lo) / lo if h < lo else ((h - hi) / hi if h > hi else 0.0)
+            refs.append({"name": f"weir-equation band (P = {P:g} m)", "kind": kind.replace("equation", "band"),
+                         "P": P, "head": 0.5 * (lo + hi), "band": [lo, hi], "rel_error": off})
         for p in paper_sph(run.Q):
             refs.append({"name": f"paper SPH {p.name} (z={p.z:g} m)", "kind": "paper SPH", "head": p.head,
                          "rel_error": (h - p.head) / p.head})

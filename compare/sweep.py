@@ -104,7 +104,7 @@ class Point:
     head: float | None = None  # [m]
     head_std: float | None = None  # [m]
     err_measured: float | None = None  # (h - h_measured) / h_measured [-]
-    err_rehbock: float | None = None  # (h - h_Rehbock(P = 2.8 m)) / h_Rehbock [-]
+    err_rehbock: float | None = None  # (h - h_Rehbock(P)) / h_Rehbock [-], P the run's own weir height
     upper_rms: float | None = None  # [y/h] vs Eq. 1
     lower_rms: float | None = None  # [y/h] vs Eq. 2
     vof_distance: float | None = None  # [y/h] RMS distance of the time-mean profiles to the other solver
@@ -532,7 +532,7 @@ def score_points(points: list[Point], max_frames: int = 40) -> None:
         for r in s.head_refs:
             if r["kind"] == "measurement":
                 p.err_measured = r["rel_error"]
-            if r["kind"] == "weir equation" and r["name"].startswith("Rehbock"):
+            if r["kind"] == "weir equation" and r["name"].startswith("Rehbock"):  # at the run's own P
                 p.err_rehbock = r["rel_error"]
         p.upper_rms = s.upper.rms if s.upper else None
         p.lower_rms = s.lower.rms if s.lower else None

@@ -88,8 +88,10 @@ def test_an_unmeasured_discharge_scores_against_the_weir_equations_only(tmp_path
     assert main([str(run), "-o", str(out)]) == 0
     assert not (out / "profiles_measured.png").exists()
     r = json.loads((out / "scores.json").read_text())["runs"][0]
-    assert [x["kind"] for x in r["head_refs"]] == ["weir equation"] * 3
-    assert r["head_refs"][0]["head"] == pytest.approx(0.2862, abs=1e-4)  # Rehbock 1929 at 56 l/s
+    assert [x["kind"] for x in r["head_refs"]] == ["weir equation"] * 3 + ["weir band"]
+    assert r["head_refs"][0]["head"] == pytest.approx(0.2862, abs=1e-4)  # Rehbock 1929 at 56 l/s, P = 2.8 m
+    lo, hi = r["head_refs"][3]["band"]
+    assert lo == pytest.approx(0.2860, abs=1e-4) and hi == pytest.approx(0.2882, abs=1e-4)  # SIA, K-C
     assert r["upper_measured"] is None
     assert len(r["profile"]["upper_mean"]) == len(r["profile"]["x"])
 

@@ -81,8 +81,9 @@ def test_head_references(synthetic):
     refs = {r["name"]: r for r in sc.head_refs}
     assert refs["measured"]["head"] == 0.565
     assert refs["measured"]["rel_error"] == pytest.approx((H - 0.565) / 0.565, abs=1e-5)
+    P = sc.P if sc.P is not None else 2.8
     for eq in WEIR_EQUATIONS:
-        assert refs[eq.name]["rel_error"] == pytest.approx(H / eq.head(0.156) - 1, abs=1e-5)
+        assert refs[f"{eq.name} (P = {P:g} m)"]["rel_error"] == pytest.approx(H / eq.head(0.156, P) - 1, abs=1e-5)
     assert [r["head"] for r in sc.head_refs if r["kind"] == "paper SPH"] == [0.562, 0.559, 0.554]
     # normalised by the measured head, the Eq. 1-2 body of head 0.5 m is off Eq. 1 by what the analytic
     # profile scores at that head
@@ -125,9 +126,14 @@ def test_a_shallower_model_weir_also_scores_against_the_equations_at_its_own_hei
     run = read_run(write_sph_run(tmp_path / "trim", h=H, dx=0.04, times=(9.0,), P=2.0))
     assert run.P == pytest.approx(2.0)
     sc = score_run(analyse(run))
-    model = [r for r in sc.head_refs if r["kind"] == "weir equation, model P"]
-    assert [r["name"] for r in model] == [f"{e.name} at the model's P = 2 m" for e in WEIR_EQUATIONS]
-    for r, e in zip(model, WEIR_EQUATIONS):
+    model = [r for r in sc.head_refs if r["kind"] == "weir equation"]
+    assert [r["name"] for r in model] == [f"{e.name} (P = 2 m)" for e in WEIR_EQUATIONS]
+    exp = [r for r in sc.head_refs if r["kind"] == "weir equation, experiment P"]
+    assert [r["name"] for r in exp] == [f"{e.name} (P = 2.8 m)" for e in WEIR_EQUATIONS]
+    for r, e, x in zip(model, WEIR_EQUATIONS, exp):
+        assert r["P"] == 2.0 and x["P"] == 2.8
         assert r["head"] == pytest.approx(e.head(0.156, P=2.0), abs=1e-12)
-        assert r["head"] < e.head(0.156)  # a shallower approach flows faster: a lower head
+        assert r["head"] < x["head"]  # a shallower approach flows faster: a lower head
+    (band,) = [r for r in sc.head_refs if r["kind"] == "weir band"]
+    assert band["band"] == [min(r["head"] for r in model), max(r["head"] for r in model)]
     assert read_run(write_sph_run(tmp_path / "full", dx=0.04, times=(9.0,))).P == pytest.approx(2.8)
