@@ -67,12 +67,16 @@ def main(argv: list[str] | None = None) -> int:
     _common(w, steady=False)
 
     b = sub.add_parser("bench", help="SPH throughput (make bench)",
-                       description="Dam break (tank 4 m x 3 m, column 1 m x 2 m) at dx = 0.01 and 0.005 m for a fixed "
-                                   "number of steps on 1 and 2 threads: particle-steps/s and the speed-up.")
-    b.add_argument("--steps", type=int, default=200, help="time steps per run (default %(default)s)")
-    b.add_argument("--dx", type=float, nargs="+", default=[0.01, 0.005], metavar="m")
+                       description="Dam break (tank 4 m x 3 m, column 1 m x 2 m) at dx = 0.01 and 0.005 m and the weir "
+                                   "(A2, trimmed) at dx = 0.02 m, for a fixed number of steps, each scheme on 1 and 2 "
+                                   "threads: particle-steps/s, force evaluations/s, simulated s per wall s, speed-ups.")
+    b.add_argument("--steps", type=int, default=200, help="dam-break time steps per run (default %(default)s)")
+    b.add_argument("--dx", type=float, nargs="+", default=[0.01, 0.005], metavar="m", help="dam-break spacings")
+    b.add_argument("--weir-dx", type=float, default=0.02, metavar="m", help="weir spacing (0: no weir run)")
+    b.add_argument("--weir-steps", type=int, default=300, help="weir time steps per run (default %(default)s)")
     b.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    b.add_argument("--preset", default=None, help="numerics preset (default: the scene's)")
+    b.add_argument("--schemes", nargs="+", default=None, metavar="NAME",
+                   help="schemes to compare (default: all of " + ", ".join(BENCH_SCHEMES) + ")")
 
     k = sub.add_parser("scene", help="the scene schema", description="Document the scene file keys.")
     k.add_argument("--help-keys", action="store_true", help="print every key: type, unit, default, allowed, doc")
@@ -266,42 +270,85 @@ def format_report(r: dict) -> str:
 
 
 # ---------------------------------------------------------------------------------------------- bench
+# the schemes `make bench` compares: the paper's, the weir scene's before the one-evaluation integrator, and
+# the weir scene's (sph/scenes/weir.toml)
+BENCH_SCHEMES: dict[str, list[str]] = {
+    "paper": ['numerics.preset="paper"'],
+    "improved-rk2": ['numerics.preset="improved"', 'numerics.integrator="rk2"'],
+    "improved-symplectic": ['numerics.preset="improved"', 'numerics.integrator="symplectic"'],
+}
+EVALS_PER_STEP = {"rk2": 2, "symplectic": 1}  # force evaluations per time step (sph/integrator.c)
+
+
+def _bench_one(scene: Path, ov: list[str], run: Path, th: int, steps: int) -> dict | None:
+    res, _ = prepare(scene, None, ov)
+    rc = execute(res, run, th, quiet=True, extra=["--max-steps", str(steps)], scene_path=scene, silent=True)
+    summ = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+    if rc != 0 and not summ:
+        return None
+    n = res["numerics"]
+    wall = summ.get("wall_time_s") or 0.0
+    ps = summ.get("particle_steps") or 0.0
+    ev = EVALS_PER_STEP[n["integrator"]]
+    return {"fluid": summ.get("particles", {}).get("fluid_initial"), "steps": summ.get("steps"), "wall": wall,
+            "pss": ps / wall if wall else None, "fes": ev * ps / wall if wall else None,
+            "sim_per_wall": summ.get("t", 0.0) / wall if wall else None, "integrator": n["integrator"],
+            "scheme": (f"kernel {n['kernel']}, viscosity {n['viscosity']}, boundary {n['boundary']}, density "
+                       f"{n['density']}, integrator {n['integrator']}, h/dx {n['h_over_dx']}, CFL {n['cfl']}")}
+
+
 def _bench(a: argparse.Namespace) -> int:
+    """Throughput of each scheme on the dam break and on the weir: particle-steps/s, force evaluations/s
+    (particle-steps x evaluations per step) and simulated seconds per wall second, at each thread count, all
+    in one invocation so that the ratios between schemes are measured on the same machine state."""
+    schemes = a.schemes or list(BENCH_SCHEMES)
+    for sc in schemes:
+        if sc not in BENCH_SCHEMES:
+            print(f"sph bench: --schemes: unknown scheme {sc!r}; known: {', '.join(BENCH_SCHEMES)}", file=sys.stderr)
+            return 2
     rows = []
-    physics = None
+    jobs = [("dam break", BENCH_SCENE, dx, [f"numerics.dx={dx!r}"]) for dx in a.dx]
+    if a.weir_dx:
+        jobs.append(("weir A2 trim", WEIR_SCENE, a.weir_dx, [f"numerics.dx={a.weir_dx!r}", 'weir.case="A2"']))
     with tempfile.TemporaryDirectory(prefix="sph-bench-") as tmp:
-        for dx in a.dx:
+        for what, scene, dx, ov in jobs:
+            for sc in schemes:
+                for th in a.threads:
+                    run = Path(tmp) / f"{what.replace(' ', '_')}-dx{_fmt(dx)}-{sc}-t{th}"
+                    steps = a.steps if scene == BENCH_SCENE else a.weir_steps
+                    r = _bench_one(scene, ov + BENCH_SCHEMES[sc], run, th, steps)
+                    if r is None:
+                        print(f"sph bench: the core failed: {what} dx = {dx}, {sc}, {th} threads", file=sys.stderr)
+                        return 1
+                    rows.append({"what": what, "dx": dx, "scheme_name": sc, "threads": th, **r})
+    print(f"SPH bench: dam break (tank 4 m x 3 m, column 1 m x 2 m, {a.steps} steps)"
+          + (f" and the weir (A2, trimmed, {a.weir_steps} steps)" if a.weir_dx else ""))
+    for sc in schemes:
+        ex = next(r for r in rows if r["scheme_name"] == sc)
+        print(f"  {sc}: {ex['scheme']}")
+    hdr = (f"{'case':<13} {'dx [m]':>7} {'scheme':<20} {'threads':>7} {'fluid':>7} {'steps':>6} {'wall [s]':>8} "
+           f"{'particle-steps/s':>16} {'force-evals/s':>13} {'sim s/wall s':>12}")
+    print(hdr)
+    for r in rows:
+        print(f"{r['what']:<13} {r['dx']:>7g} {r['scheme_name']:<20} {r['threads']:>7d} {r['fluid']!s:>7} "
+              f"{r['steps']!s:>6} {r['wall']:>8.2f} {r['pss']:>16.3e} {r['fes']:>13.3e} {r['sim_per_wall']:>12.3e}")
+    t1 = min(a.threads)
+    for what, _, dx, _ in jobs:
+        for sc in schemes:
+            base = next(r for r in rows if (r["what"], r["dx"], r["scheme_name"], r["threads"]) == (what, dx, sc, t1))
             for th in a.threads:
-                ov = [f"numerics.dx={dx!r}"] + ([f'numerics.preset="{a.preset}"'] if a.preset else [])
-                res, _ = prepare(BENCH_SCENE, None, ov)
-                run = Path(tmp) / f"dx{_fmt(dx)}-t{th}"
-                rc = execute(res, run, th, quiet=True, extra=["--max-steps", str(a.steps)], scene_path=BENCH_SCENE,
-                             silent=True)
-                summ = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
-                if rc != 0 and not summ:
-                    print(f"sph bench: the core failed at dx = {dx} on {th} threads (exit {rc})", file=sys.stderr)
-                    return rc or 1
-                pss = summ.get("particle_steps_per_s")
-                pt = summ.get("particles", {})
-                rows.append((dx, th, pt.get("fluid_initial"), summ.get("steps"), summ.get("wall_time_s"), pss))
-                n = res["numerics"]
-                physics = (f"preset {n['preset']}: kernel {n['kernel']}, viscosity {n['viscosity']} "
-                           f"(alpha {n['alpha']}, beta {n['beta']}), boundary {n['boundary']}, density "
-                           f"{n['density']}, integrator {n['integrator']}, h/dx {n['h_over_dx']}, CFL {n['cfl']}")
-    print(f"SPH bench: dam break, tank 4 m x 3 m, column 1 m x 2 m, {a.steps} steps per run")
-    print(f"physics: {physics}")
-    print(f"{'dx [m]':>8} {'threads':>7} {'fluid':>9} {'steps':>6} {'wall [s]':>9} {'particle-steps/s':>17}")
-    for dx, th, n, st, wall, pss in rows:
-        print(f"{dx:>8g} {th:>7d} {n!s:>9} {st!s:>6} {wall if wall is None else f'{wall:.2f}':>9} "
-              f"{pss if pss is None else f'{pss:.3e}':>17}")
-    for dx in a.dx:
-        base = [r[5] for r in rows if r[0] == dx and r[1] == min(a.threads)]
-        for th in a.threads:
-            if th == min(a.threads):
-                continue
-            cur = [r[5] for r in rows if r[0] == dx and r[1] == th]
-            if base and cur and base[0] and cur[0]:
-                print(f"speed-up at dx = {dx:g} m, {th} threads vs {min(a.threads)}: {cur[0] / base[0]:.2f}x")
+                if th == t1:
+                    continue
+                cur = next(r for r in rows if (r["what"], r["dx"], r["scheme_name"], r["threads"]) == (what, dx, sc, th))
+                print(f"speed-up {what} dx = {dx:g} m, {sc}: {th} threads vs {t1}: {cur['pss'] / base['pss']:.2f}x")
+        if "improved-rk2" in schemes and "improved-symplectic" in schemes:
+            for th in a.threads:
+                old = next(r for r in rows if (r["what"], r["dx"], r["scheme_name"], r["threads"])
+                           == (what, dx, "improved-rk2", th))
+                new = next(r for r in rows if (r["what"], r["dx"], r["scheme_name"], r["threads"])
+                           == (what, dx, "improved-symplectic", th))
+                print(f"weir scheme {what} dx = {dx:g} m, {th} thread(s): symplectic vs rk2: particle-steps/s "
+                      f"{new['pss'] / old['pss']:.2f}x, simulated s per wall s {new['sim_per_wall'] / old['sim_per_wall']:.2f}x")
     return 0
 
 
