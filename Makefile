@@ -21,7 +21,7 @@ SPH_HDR := $(wildcard sph/*.h)
 C_TESTS := $(patsubst tests/c/%.c,build/%,$(wildcard tests/c/test_*.c))
 
 .DEFAULT_GOAL := help
-.PHONY: help setup build test test-c test-py test-slow run-sph run-foam report sweep bench clean
+.PHONY: help setup build test test-c test-py test-slow run-sph run-foam report sweep bench validation weir-runs clean
 
 help:  ## list the targets
 	@awk 'BEGIN{FS=":.*## "} /^[a-z][a-z-]*:.*## /{printf "  make %-10s %s\n", $$1, $$2}' $(MAKEFILE_LIST)
@@ -67,6 +67,12 @@ report: build/sph .venv/.installed  ## the main job: coarse SPH + coarse OpenFOA
 
 sweep: build/sph .venv/.installed  ## speed-accuracy ladder of both solvers, and its report page
 	$(PY) -m compare sweep --threads $(THREADS) -o reports/sweep
+
+weir-runs: build/sph .venv/.installed  ## SPH weir runs for the validation page: Table 1 + 56/133/200 l/s at DX (a list) into runs/sph/
+	$(PY) -m compare weir-runs --dx $(DX) --domain $(DOMAIN) --threads $(THREADS)
+
+validation: .venv/.installed  ## docs/validation.md: every head of the runs in runs/, against the weir equations at the run's P
+	$(PY) -m compare validation
 
 bench: build/sph  ## SPH throughput (particle-steps/s per thread count, 2-thread speed-up); not a test
 	$(PY) -m sph bench

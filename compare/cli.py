@@ -31,6 +31,10 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] in (["validation"], ["weir-runs"]):  # the validation page and the runs it reads
+        from .validation import main_validation, main_weir_runs
+
+        return (main_validation if argv[0] == "validation" else main_weir_runs)(argv[1:])
     if argv[:1] == ["sweep"]:  # `python -m compare sweep ...`: the speed-accuracy ladder (compare/sweep.py)
         try:
             from .sweep import main as sweep_main

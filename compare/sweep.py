@@ -866,7 +866,7 @@ def _figure(points: list[Point], paper: Point, out: Path) -> None:
 
 def _rows(points: list[Point]) -> tuple[list[str], list[list[str]]]:
     header = ["series", "resolution [m]", "kind", "particles / cells", "core-s", "wall [s]", "CPU [s]",
-              "t_settled [s]", "head [m]", "err vs measured", "err vs Rehbock", "upper RMS", "lower RMS",
+              "t_settled [s]", "head [m]", "err vs measured", "err vs Rehbock at the run's P", "upper RMS", "lower RMS",
               "SPH-VOF dist.", "note"]
     rows = []
     for p in points:
@@ -893,7 +893,7 @@ def _cheapest_rows(points: list[Point]) -> tuple[list[str], list[list[str]]]:
     rows = []
     series = sorted({p.series for p in points if p.solver != "paper"})
     targets = [("err_measured", lv, f"head within {100 * lv:g}% of measured") for lv in HEAD_LEVELS] + \
-              [("err_rehbock", lv, f"head within {100 * lv:g}% of Rehbock") for lv in HEAD_LEVELS] + \
+              [("err_rehbock", lv, f"head within {100 * lv:g}% of Rehbock at the run's P") for lv in HEAD_LEVELS] + \
               [("nappe_rms", lv, f"nappe RMS <= {lv:g}") for lv in NAPPE_LEVELS]
     for s in series + ["paper (SPH full)"]:
         pts = [p for p in points
@@ -954,7 +954,8 @@ def write_sweep_report(points: list[Point], out: Path, case: str, fits: dict | N
         fit_lines = _fits_text(fits)
         Q = next((r.Q for r in PAPER_SPH if r.name == case), None)
         intro = (f"Weir case {case} (Q = {Q} m^3/s, measured head {MEASURED_HEAD.get(Q)} m, Rehbock "
-                 f"{WEIR_EQUATIONS[0].head(Q):.4f} m at P = 2.8 m). Core-seconds: wall time x threads (SPH) "
+                 f"{WEIR_EQUATIONS[0].head(Q):.4f} m at P = 2.8 m (full domain), {WEIR_EQUATIONS[0].head(Q, 2.0):.4f} m "
+                 f"at P = 2.0 m (trimmed domain); each row's Rehbock error is at that run's own P). Core-seconds: wall time x threads (SPH) "
                  f"or MPI ranks (VOF) up to the first time the steady rule held (t_settled). 'ESTIMATE': "
                  f"the run was stopped after a short time and its cost to settle extrapolated (see the "
                  f"note); an estimated run's head, when shown, comes from the fitted convergence law, not "
