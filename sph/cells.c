@@ -9,11 +9,12 @@
 void cells_init(CellList *cl, double x0, double y0, double x1, double y1, double size)
 {
     cl->x0 = x0, cl->y0 = y0, cl->size = size;
-    cl->nx = (int)ceil((x1 - x0) / size) + 1;
-    cl->ny = (int)ceil((y1 - y0) / size) + 1;
+    /* in range for every scene limits.c accepted (cells <= SPH_MAX_CELLS) */
+    cl->nx = sph_icount(ceil((x1 - x0) / size)) + 1;
+    cl->ny = sph_icount(ceil((y1 - y0) / size)) + 1;
     size_t nc = (size_t)cl->nx * (size_t)cl->ny;
-    cl->start = calloc(nc + 1, sizeof(int));
-    cl->count = calloc(nc + 1, sizeof(int));
+    cl->start = sph_calloc(nc + 1, sizeof(int), "the cell list");
+    cl->count = sph_calloc(nc + 1, sizeof(int), "the cell list");
 }
 
 void cells_free(CellList *cl)

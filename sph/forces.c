@@ -170,7 +170,7 @@ void forces_compute_mode(Sim *s, int symmetric)
         const int nt = omp_get_max_threads();
         if (s->tbuf_cap != s->P.cap || s->tbuf_threads < nt) { /* grows with the particle capacity only */
             free(s->tbuf);
-            s->tbuf = malloc(sizeof(double) * 4 * (size_t)s->P.cap * (size_t)nt);
+            s->tbuf = sph_alloc(sizeof(double) * 4 * (size_t)s->P.cap * (size_t)nt, "the pair accumulators");
             s->tbuf_cap = s->P.cap, s->tbuf_threads = nt;
         }
         SYMMETRIC[kern][lam][del](s, &k); /* EOS, pairs, sums and body force in one parallel region */

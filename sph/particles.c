@@ -1,8 +1,44 @@
 /* particles.c: structure-of-arrays storage. Growth (inlets) doubles the capacity, outside the pair loops. */
+#include <limits.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "sph.h"
+
+static void out_of_memory(size_t bytes, const char *what)
+{
+    fprintf(stderr, "sph: out of memory: %zu bytes for %s\n", bytes, what);
+    exit(1);
+}
+
+void *sph_alloc(size_t bytes, const char *what)
+{
+    void *p = malloc(bytes ? bytes : 1);
+    if (!p) out_of_memory(bytes, what);
+    return p;
+}
+
+void *sph_calloc(size_t n, size_t size, const char *what)
+{
+    void *p = calloc(n ? n : 1, size ? size : 1);
+    if (!p) out_of_memory(n * size, what);
+    return p;
+}
+
+void *sph_realloc(void *p, size_t bytes, const char *what)
+{
+    void *q = realloc(p, bytes ? bytes : 1);
+    if (!q) out_of_memory(bytes, what);
+    return q;
+}
+
+int sph_icount(double v)
+{
+    if (!(v > 0.0)) return 0;
+    if (v >= (double)INT_MAX) return INT_MAX;
+    return (int)v;
+}
 
 #define DARRAYS(P) &P->x, &P->y, &P->vx, &P->vy, &P->rho, &P->x0, &P->y0, &P->vx0, &P->vy0, &P->rho0s, \
     &P->ax, &P->ay, &P->drho, &P->p, &P->pr2, &P->c, &P->msph, &P->rep, &P->mumax, &P->irho, &P->celld
@@ -10,9 +46,7 @@
 
 static void *grow(void *p, size_t n)
 {
-    void *q = realloc(p, n ? n : 1);
-    if (!q) abort();
-    return q;
+    return sph_realloc(p, n, "the particle arrays");
 }
 
 static void resize(Particles *P, int cap)
@@ -48,7 +82,14 @@ void particles_reserve(Sim *s, int need)
     need += SPH_PAD; /* room for the padding read by the pair loops */
     if (need <= s->P.cap) return;
     int cap = s->P.cap;
-    while (cap < need) cap *= 2;
+    /* doubling stops at the largest int capacity (limits.c refuses scenes anywhere near it) */
+    while (cap < need) cap = cap > INT_MAX / 2 ? INT_MAX : 2 * cap;
+    resize(&s->P, cap);
+    resize(&s->S, cap);
+}
+
+void particles_set_capacity(Sim *s, int cap)
+{
     resize(&s->P, cap);
     resize(&s->S, cap);
 }

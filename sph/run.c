@@ -1,6 +1,8 @@
 /* run.c: the run driver: set-up, time loop, probes, snapshots, steady rule, failure handling, summary. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
 #include <limits.h>
 #include <math.h>
 #include <omp.h>
@@ -13,8 +15,9 @@
 
 #include <cjson/cJSON.h>
 
-#include "sph.h"
+#include "checkpoint.h"
 #include "run.h"
+#include "sph.h"
 
 static void git_commit(char *out, int len)
 {
@@ -47,21 +50,6 @@ static void fmt_eta(double sec, char *buf, int len)
     else if (sec < 120) snprintf(buf, (size_t)len, "%.0f s", sec);
     else if (sec < 7200) snprintf(buf, (size_t)len, "%.1f min", sec / 60);
     else snprintf(buf, (size_t)len, "%.1f h", sec / 3600);
-}
-
-typedef struct {
-    double *t, *y;
-    int n, cap;
-} Series;
-
-static void series_push(Series *s, double t, double y)
-{
-    if (s->n == s->cap) {
-        s->cap = s->cap ? 2 * s->cap : 1024;
-        s->t = realloc(s->t, sizeof(double) * (size_t)s->cap);
-        s->y = realloc(s->y, sizeof(double) * (size_t)s->cap);
-    }
-    s->t[s->n] = t, s->y[s->n] = y, s->n++;
 }
 
 static void add_scene_params(cJSON *o, const Sim *s)
@@ -125,17 +113,22 @@ static const char *fail_hint(FailKind k)
     case FAIL_MACH:
         return "the flow is faster than the model's speed of sound: raise physics.c0 to at least 10 times the "
                "largest speed (or set physics.c0_vmax), or check the initial and inflow velocities";
+    case FAIL_IO:
+        return "a write failed (full disk, quota, file size limit or I/O error): free space or write the run "
+               "elsewhere; every output written before is complete (probes.csv up to its last full row)";
     default:
         return "non-finite position, velocity or density, or a time step driven to zero: reduce numerics.cfl "
                "or raise physics.c0 (or physics.c0_vmax), check the scene for overlapping particles";
     }
 }
 
-static const char *FAIL_NAMES[] = {"none", "non_finite", "wall_crossing", "energy_growth", "mach"};
+static const char *FAIL_NAMES[] = {"none", "non_finite", "wall_crossing", "energy_growth", "mach", "io_error"};
 
 static int write_summary(const char *dir, const Sim *s, const char *status, const SteadyResult *st,
-                         const char *steady_probe, double wall, double cpu, const int counts0[3])
+                         const char *steady_probe, double wall, double cpu, const RunState *rs, int sig,
+                         char *path, size_t path_len)
 {
+    const int *counts0 = rs->counts0;
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "format", "weirlab-sph-summary/1");
     cJSON_AddStringToObject(o, "name", s->sc.name);
@@ -225,22 +218,83 @@ static int write_summary(const char *dir, const Sim *s, const char *status, cons
         } else {
             cJSON_AddNullToObject(f, "particle");
         }
+        if (s->fail.kind == FAIL_IO) cJSON_AddStringToObject(f, "path", s->fail.path);
         cJSON_AddStringToObject(f, "hint", fail_hint(s->fail.kind));
+    }
+    if (strcmp(status, "interrupted") == 0) {
+        cJSON *in = cJSON_AddObjectToObject(o, "interrupted");
+        cJSON_AddStringToObject(in, "signal", sig == SIGINT ? "SIGINT" : "SIGTERM");
+        cJSON_AddNumberToObject(in, "step", (double)s->step);
+        cJSON_AddNumberToObject(in, "time", s->t);
+        cJSON_AddStringToObject(in, "checkpoint", CKPT_NAME);
+    }
+    if (rs->resumed) {
+        cJSON *re = cJSON_AddObjectToObject(o, "resumed");
+        cJSON_AddNumberToObject(re, "times", rs->resumed);
+        cJSON_AddNumberToObject(re, "from_step", (double)rs->resumed_step);
     }
     char *txt = cJSON_Print(o);
     cJSON_Delete(o);
-    char path[1100], tmp[1100];
-    snprintf(path, sizeof path, "%s/summary.json", dir);
-    snprintf(tmp, sizeof tmp, "%s/summary.json.tmp", dir);
-    FILE *fp = fopen(tmp, "w");
+    snprintf(path, path_len, "%s/summary.json", dir);
     int rc = -1;
-    if (fp) {
-        fputs(txt, fp);
-        fputc('\n', fp);
-        if (fclose(fp) == 0 && rename(tmp, path) == 0) rc = 0;
+    if (txt) {
+        const size_t n = strlen(txt);
+        char *buf = sph_alloc(n + 2, "summary.json");
+        memcpy(buf, txt, n);
+        buf[n] = '\n';
+        rc = write_file_atomic(path, buf, n + 1); /* tmp, fsync, rename: never a partial summary.json */
+        free(buf);
     }
     free(txt);
     return rc;
+}
+
+/* SIGINT and SIGTERM set this; the time loop finishes its step, writes a checkpoint, the last snapshot and
+ * summary.json ("interrupted") and exits with SPH_EXIT_INTERRUPTED. SA_RESETHAND: a second signal kills. */
+static volatile sig_atomic_t g_signal = 0;
+
+static void on_signal(int sig)
+{
+    g_signal = sig;
+}
+
+static void install_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART | SA_RESETHAND;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    /* a file over RLIMIT_FSIZE or a closed stdout must fail the write (EFBIG, EPIPE), not kill the core */
+    signal(SIGXFSZ, SIG_IGN);
+    signal(SIGPIPE, SIG_IGN);
+}
+
+/* stop the run for a write that failed: failure kind io_error with the path (errno e) */
+static void io_fail(Sim *s, const char *path, int e)
+{
+    s->fail.kind = FAIL_IO;
+    s->fail.index = -1;
+    snprintf(s->fail.path, sizeof s->fail.path, "%s", path);
+    snprintf(s->fail.what, sizeof s->fail.what, "cannot write %.300s: %s", path, strerror(e ? e : EIO));
+}
+
+/* one probes.csv row (or the header) written and flushed in full, else the file is cut back to its last
+ * complete row and -1 returned (errno kept) */
+static int csv_put(FILE *pf, const char *row, size_t n, int64_t *bytes)
+{
+    errno = 0;
+    if (fwrite(row, 1, n, pf) == n && fflush(pf) == 0) {
+        *bytes += (int64_t)n;
+        return 0;
+    }
+    const int e = errno ? errno : EIO;
+    clearerr(pf);
+    if (ftruncate(fileno(pf), (off_t)*bytes) == 0) fseek(pf, 0, SEEK_END);
+    errno = e;
+    return -1;
 }
 
 int sim_run(const char *scene_path, const RunOptions *opt)
@@ -248,7 +302,14 @@ int sim_run(const char *scene_path, const RunOptions *opt)
     static Sim sim;
     Sim *s = &sim;
     memset(s, 0, sizeof *s);
-    char err[1024];
+    char err[2048];
+    /* the outputs are named from the scene's directory: a path too long for them is refused, never cut */
+    const size_t plen = strlen(scene_path);
+    if (plen + 64 > SPH_MAX_PATH) {
+        fprintf(stderr, "sph: %.60s...: the scene path is too long (%zu bytes, at most %d)\n", scene_path, plen,
+                SPH_MAX_PATH - 64);
+        return 2;
+    }
     if (scene_load(scene_path, &s->sc, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
         return 2;
@@ -262,23 +323,53 @@ int sim_run(const char *scene_path, const RunOptions *opt)
             return 2;
         }
     }
+    if (opt->threads > 0) omp_set_num_threads(opt->threads);
+    s->threads = omp_get_max_threads();
+    if (s->threads > SPH_MAX_THREADS) {
+        fprintf(stderr, "sph: OMP_NUM_THREADS: at most %d threads (got %d)\n", SPH_MAX_THREADS, s->threads);
+        return 2;
+    }
+    /* size limits before anything is allocated or written */
+    const LimitOptions lo = {opt->max_particles, s->threads, 0.0};
+    if (limits_check(&s->sc, &lo, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+        return 2;
+    }
     /* output directory: the one holding scene.json */
-    char dir[1024];
+    char dir[SPH_MAX_PATH];
     snprintf(dir, sizeof dir, "%s", scene_path);
     char *sl = strrchr(dir, '/');
-    if (sl) *sl = '\0';
+    if (sl) *(sl == dir ? sl + 1 : sl) = '\0';
     else snprintf(dir, sizeof dir, ".");
-    char path[1200];
+    const uint64_t scene_hash = file_hash(scene_path);
+    char path[SPH_MAX_PATH + 64];
+    int64_t ck_probes_bytes = 0;
+    if (opt->resume) { /* the checkpoint must exist and be ours before anything is touched */
+        snprintf(path, sizeof path, "%s/%s", dir, CKPT_NAME);
+        if (access(path, R_OK) != 0) {
+            fprintf(stderr, "%s: cannot open (%s): nothing to resume\n", path, strerror(errno));
+            return 2;
+        }
+        snprintf(path, sizeof path, "%s/probes.csv", dir);
+        if (access(path, R_OK | W_OK) != 0) {
+            fprintf(stderr, "%s: cannot open (%s): a resumed run appends to it\n", path, strerror(errno));
+            return 2;
+        }
+    }
+    install_signals();
     snprintf(path, sizeof path, "%s/snapshots", dir);
     if (mkdir(path, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "%s: cannot create (%s)\n", path, strerror(errno));
         return 1;
     }
-    snprintf(path, sizeof path, "%s/log.txt", dir);
-    s->log = fopen(path, "w");
+    char logpath[SPH_MAX_PATH + 64];
+    snprintf(logpath, sizeof logpath, "%s/log.txt", dir);
+    s->log = fopen(logpath, opt->resume ? "a" : "w");
+    if (!s->log) {
+        fprintf(stderr, "%s: cannot write (%s)\n", logpath, strerror(errno));
+        return 1;
+    }
 
-    if (opt->threads > 0) omp_set_num_threads(opt->threads);
-    s->threads = omp_get_max_threads();
     particles_alloc(&s->P, 1024);
     particles_alloc(&s->S, 1024);
     if (sim_setup(s, err, sizeof err)) {
@@ -286,77 +377,129 @@ int sim_run(const char *scene_path, const RunOptions *opt)
         if (s->log) fprintf(s->log, "%s\n", err), fclose(s->log);
         return 2;
     }
-    int counts0[3] = {0, 0, 0};
-    for (int i = 0; i < s->P.n; i++) counts0[s->P.kind[i] == KIND_FLUID ? 0 : (s->P.kind[i] == KIND_BOUNDARY ? 1 : 2)]++;
+    RunState rs;
+    memset(&rs, 0, sizeof rs);
+    rs.snapcap = 64;
+    rs.snapt = sph_alloc(sizeof(double) * (size_t)rs.snapcap, "the snapshot list");
+    rs.st = (SteadyResult){0, NAN, NAN, NAN, NAN, NAN};
+    rs.last_snap_step = -1;
+    rs.resumed_step = -1;
+    for (int i = 0; i < s->P.n; i++)
+        rs.counts0[s->P.kind[i] == KIND_FLUID ? 0 : (s->P.kind[i] == KIND_BOUNDARY ? 1 : 2)]++;
     const Scene *sc = &s->sc;
-    logmsg(s, "sph: %s (%s): %d fluid, %d boundary, %d buffer particles; dx = %g m, h = %g m, c0 = %g m/s (%s)\n",
-           sc->name, sc->source, counts0[0], counts0[1], counts0[2], sc->dx, s->h, s->c0, s->c0_rule);
-    logmsg(s, "sph: kernel %s, viscosity %s (alpha %g, beta %g, nu %g), boundary %s, density %s, integrator %s, "
-              "%d threads\n",
-           scheme_name(KERNEL_NAMES, sc->kernel), scheme_name(VISC_NAMES, sc->visc), sc->alpha, sc->beta, sc->nu,
-           scheme_name(BOUNDARY_NAMES, sc->boundary), scheme_name(DENSITY_NAMES, sc->density),
-           scheme_name(INTEGRATOR_NAMES, sc->integrator), s->threads);
-
-    snprintf(path, sizeof path, "%s/probes.csv", dir);
-    FILE *pf = fopen(path, "w");
-    if (!pf) {
-        fprintf(stderr, "%s: cannot write\n", path);
-        return 1;
+    if (opt->resume) {
+        if (checkpoint_read(dir, s, &rs, scene_hash, err, sizeof err)) {
+            fprintf(stderr, "%s\n", err);
+            if (s->log) fprintf(s->log, "%s\n", err), fclose(s->log);
+            return 2;
+        }
+        ck_probes_bytes = rs.probes_bytes;
+        logmsg(s, "sph: resumed %s at step %ld, t = %.9g s, from %s/%s (resume %d)\n", sc->name, s->step, s->t, dir,
+               CKPT_NAME, rs.resumed);
+    } else {
+        logmsg(s, "sph: %s (%s): %d fluid, %d boundary, %d buffer particles; dx = %g m, h = %g m, c0 = %g m/s (%s)\n",
+               sc->name, sc->source, rs.counts0[0], rs.counts0[1], rs.counts0[2], sc->dx, s->h, s->c0, s->c0_rule);
+        logmsg(s, "sph: kernel %s, viscosity %s (alpha %g, beta %g, nu %g), boundary %s, density %s, integrator %s, "
+                  "%d threads\n",
+               scheme_name(KERNEL_NAMES, sc->kernel), scheme_name(VISC_NAMES, sc->visc), sc->alpha, sc->beta, sc->nu,
+               scheme_name(BOUNDARY_NAMES, sc->boundary), scheme_name(DENSITY_NAMES, sc->density),
+               scheme_name(INTEGRATOR_NAMES, sc->integrator), s->threads);
     }
-    fprintf(pf, "t,step,dt,n_fluid,n_injected,n_removed,n_lost,ekin,vmax,rho_err,energy");
+
+    char csvpath[SPH_MAX_PATH + 64];
+    snprintf(csvpath, sizeof csvpath, "%s/probes.csv", dir);
     int steady_idx = -1;
-    for (int i = 0; i < sc->nprobes; i++) {
-        fprintf(pf, ",%s", sc->probes[i].name);
+    for (int i = 0; i < sc->nprobes; i++)
         if (strcmp(sc->probes[i].name, sc->steady_probe) == 0) steady_idx = i;
+    FILE *pf = NULL;
+    /* a row is at most 11 numbers and 16 probes of 24 characters each */
+    char row[64 * (11 + SPH_MAX_PROBES) + SPH_MAX_NAME * SPH_MAX_PROBES];
+    int io_failed = 0;
+    if (opt->resume) {
+        /* probes.csv continues from the rows the checkpoint had: later ones (from after the checkpoint, or
+         * the interrupted run's last row) are cut, so no row is doubled */
+        pf = fopen(csvpath, "r+b");
+        struct stat st;
+        if (!pf || fstat(fileno(pf), &st) != 0) {
+            fprintf(stderr, "%s: cannot open (%s)\n", csvpath, strerror(errno));
+            return 2;
+        }
+        if ((int64_t)st.st_size < ck_probes_bytes) {
+            fprintf(stderr, "%s: shorter (%lld bytes) than when the checkpoint was written (%lld bytes): cannot "
+                    "resume without losing rows\n", csvpath, (long long)st.st_size, (long long)ck_probes_bytes);
+            return 2;
+        }
+        if (ftruncate(fileno(pf), (off_t)ck_probes_bytes) != 0 || fseek(pf, 0, SEEK_END) != 0) {
+            io_fail(s, csvpath, errno);
+            io_failed = 1;
+        }
+        rs.probes_bytes = ck_probes_bytes;
+        /* the snapshot list as it was at the checkpoint (later snapshot files are overwritten as the run goes) */
+        snprintf(path, sizeof path, "%s/series.pvd", dir);
+        if (!io_failed && write_pvd(dir, rs.snapt, rs.nsnap) != 0) io_fail(s, path, errno), io_failed = 1;
+    } else {
+        pf = fopen(csvpath, "w");
+        if (!pf) {
+            fprintf(stderr, "%s: cannot write (%s)\n", csvpath, strerror(errno));
+            return 1;
+        }
+        int k = snprintf(row, sizeof row, "t,step,dt,n_fluid,n_injected,n_removed,n_lost,ekin,vmax,rho_err,energy");
+        for (int i = 0; i < sc->nprobes; i++) k += snprintf(row + k, sizeof row - (size_t)k, ",%s", sc->probes[i].name);
+        k += snprintf(row + k, sizeof row - (size_t)k, "\n");
+        if (csv_put(pf, row, (size_t)k, &rs.probes_bytes) != 0) io_fail(s, csvpath, errno), io_failed = 1;
     }
-    fprintf(pf, "\n");
 
-    int nsnap = 0, snapcap = 64;
-    double *snapt = malloc(sizeof(double) * (size_t)snapcap);
-    Series ser = {0};
-    SteadyResult st = {0, NAN, NAN, NAN, NAN, NAN};
     const int tty = isatty(2) && !opt->quiet;
-    const double w0 = omp_get_wtime();
+    const double w0 = omp_get_wtime() - rs.wall;
     const clock_t cpu0 = clock();
-    double last_prog = w0;
-    double next_snap = 0.0, next_probe = 0.0;
+    const double cpu_prev = rs.cpu;
+    double last_prog = w0 + rs.wall, last_ckpt = omp_get_wtime();
     const char *status = "completed";
-    int last_snap_step = -1;
-    int stop = 0; /* a check failed with a finite state: write the probe row and snapshot of it, then stop */
+    int stop = io_failed; /* a check failed with a finite state: write the probe row and snapshot of it, then stop */
+    int sig = 0;
 
     for (;;) {
         const int done = s->t >= sc->t_end - 1e-12 || (opt->max_steps > 0 && s->step >= opt->max_steps);
-        if (s->t >= next_probe - 1e-12 || done || stop) {
+        if (!io_failed && (s->t >= rs.next_probe - 1e-12 || done || stop)) {
             Diagnostics dg;
             sim_diagnostics(s, &dg);
-            fprintf(pf, "%.9g,%ld,%.6g,%d,%ld,%ld,%ld,%.9g,%.6g,%.6g,%.9g", s->t, s->step, s->dt, dg.nfluid,
-                    s->n_injected, s->n_removed, s->n_lost, dg.ekin, dg.vmax, dg.rho_err, dg.energy);
+            int k = snprintf(row, sizeof row, "%.9g,%ld,%.6g,%d,%ld,%ld,%ld,%.9g,%.6g,%.6g,%.9g", s->t, s->step, s->dt,
+                             dg.nfluid, s->n_injected, s->n_removed, s->n_lost, dg.ekin, dg.vmax, dg.rho_err, dg.energy);
             for (int i = 0; i < sc->nprobes; i++) {
                 double y = probe_surface(s, sc->probes[i].x);
-                if (isfinite(y)) fprintf(pf, ",%.9g", y);
-                else fprintf(pf, ",nan");
-                if (i == steady_idx) series_push(&ser, s->t, y);
+                if (isfinite(y)) k += snprintf(row + k, sizeof row - (size_t)k, ",%.9g", y);
+                else k += snprintf(row + k, sizeof row - (size_t)k, ",nan");
+                if (i == steady_idx) series_push(&rs.ser, s->t, y);
             }
-            fprintf(pf, "\n");
-            fflush(pf);
-            while (next_probe <= s->t + 1e-12) next_probe += sc->probe_interval;
-            if (steady_idx >= 0 && !st.settled)
-                steady_check(ser.t, ser.y, ser.n, sc->steady_window, sc->steady_tol, sc->steady_tmin, &st);
+            k += snprintf(row + k, sizeof row - (size_t)k, "\n");
+            if (csv_put(pf, row, (size_t)k, &rs.probes_bytes) != 0) {
+                io_fail(s, csvpath, errno);
+                io_failed = stop = 1;
+            }
+            while (rs.next_probe <= s->t + 1e-12) rs.next_probe += sc->probe_interval;
+            if (steady_idx >= 0 && !rs.st.settled)
+                steady_check(rs.ser.t, rs.ser.y, rs.ser.n, sc->steady_window, sc->steady_tol, sc->steady_tmin, &rs.st);
             if (!stop) stop = health_check(s, &dg);
         }
-        const int steady_stop = sc->until_steady && st.settled;
-        if ((s->t >= next_snap - 1e-12 || done || steady_stop || stop) && last_snap_step != s->step) {
-            if (nsnap == snapcap) snapcap *= 2, snapt = realloc(snapt, sizeof(double) * (size_t)snapcap);
-            snprintf(path, sizeof path, "%s/snapshots/particles_%06d.vtp", dir, nsnap);
+        const int steady_stop = sc->until_steady && rs.st.settled;
+        if (!io_failed && (s->t >= rs.next_snap - 1e-12 || done || steady_stop || stop) &&
+            rs.last_snap_step != s->step) {
+            if (rs.nsnap == rs.snapcap)
+                rs.snapcap *= 2, rs.snapt = sph_realloc(rs.snapt, sizeof(double) * (size_t)rs.snapcap, "the snapshot list");
+            snprintf(path, sizeof path, "%s/snapshots/particles_%06d.vtp", dir, rs.nsnap);
             if (write_vtp(s, path) == 0) {
-                snapt[nsnap++] = s->t;
-                write_pvd(dir, snapt, nsnap);
+                rs.snapt[rs.nsnap++] = s->t;
+                if (write_pvd(dir, rs.snapt, rs.nsnap) != 0) {
+                    snprintf(path, sizeof path, "%s/series.pvd", dir);
+                    io_fail(s, path, errno), io_failed = stop = 1;
+                }
             } else {
-                logmsg(s, "sph: cannot write %s\n", path);
+                io_fail(s, path, errno), io_failed = stop = 1;
             }
-            last_snap_step = (int)s->step;
-            while (next_snap <= s->t + 1e-12) next_snap += sc->snapshot_interval;
+            rs.last_snap_step = s->step;
+            while (rs.next_snap <= s->t + 1e-12) rs.next_snap += sc->snapshot_interval;
         }
+        if (s->log_errno && !io_failed) io_fail(s, logpath, s->log_errno), io_failed = stop = 1;
         if (stop) {
             status = "failed";
             break;
@@ -365,19 +508,65 @@ int sim_run(const char *scene_path, const RunOptions *opt)
             if (steady_stop) status = "steady";
             break;
         }
+        /* checkpoint: every opt->checkpoint_every minutes of wall clock or opt->checkpoint_steps steps, and on
+         * SIGINT / SIGTERM; here, between two steps, the probe row and snapshot of this time are written, so
+         * the resumed run starts exactly where this one goes on */
+        sig = g_signal;
+        const double now = omp_get_wtime();
+        const int due = s->step > 0 && ((opt->checkpoint_every > 0 && now - last_ckpt >= 60.0 * opt->checkpoint_every) ||
+                                        (opt->checkpoint_steps > 0 && s->step % opt->checkpoint_steps == 0));
+        if (due || (sig && opt->checkpoint_every >= 0)) {
+            rs.wall = now - w0;
+            rs.cpu = cpu_prev + (double)(clock() - cpu0) / CLOCKS_PER_SEC;
+            if (checkpoint_write(dir, s, &rs, scene_hash, path, (int)sizeof path) != 0) {
+                io_fail(s, path, errno);
+                io_failed = 1;
+                status = "failed";
+                break;
+            }
+            last_ckpt = omp_get_wtime();
+            logmsg(s, "sph: checkpoint at step %ld, t = %.9g s\n", s->step, s->t);
+        }
+        if (sig) { /* the last state as a snapshot (the resumed run overwrites it: the checkpoint comes first) */
+            status = "interrupted";
+            if (rs.last_snap_step != s->step) {
+                if (rs.nsnap == rs.snapcap)
+                    rs.snapcap *= 2, rs.snapt = sph_realloc(rs.snapt, sizeof(double) * (size_t)rs.snapcap, "the snapshot list");
+                snprintf(path, sizeof path, "%s/snapshots/particles_%06d.vtp", dir, rs.nsnap);
+                if (write_vtp(s, path) == 0) {
+                    rs.snapt[rs.nsnap++] = s->t;
+                    if (write_pvd(dir, rs.snapt, rs.nsnap) != 0) {
+                        snprintf(path, sizeof path, "%s/series.pvd", dir);
+                        io_fail(s, path, errno), io_failed = 1, status = "failed";
+                    }
+                } else {
+                    io_fail(s, path, errno), io_failed = 1, status = "failed";
+                }
+            }
+            break;
+        }
+        const double t_before = s->t;
         if (sim_step(s)) {
             status = "failed";
             if (s->fail.kind == FAIL_NONFINITE) break; /* nothing finite to write */
             stop = 1; /* a wall crossing: the next pass writes the state with the particle beyond the wall */
             continue;
         }
+        if (s->t == t_before) { /* dt below the resolution of t: the run would never end */
+            s->fail.kind = FAIL_NONFINITE;
+            s->fail.index = -1;
+            snprintf(s->fail.what, sizeof s->fail.what,
+                     "the time step dt = %g s no longer advances t = %.17g s (double precision)", s->dt, s->t);
+            status = "failed";
+            break;
+        }
         if (tty) {
-            double now = omp_get_wtime();
-            if (now - last_prog >= 1.0) {
-                last_prog = now;
+            double tn = omp_get_wtime();
+            if (tn - last_prog >= 1.0) {
+                last_prog = tn;
                 double frac = s->t / sc->t_end;
                 char eta[32];
-                fmt_eta(frac > 0 ? (now - w0) * (1.0 - frac) / frac : NAN, eta, sizeof eta);
+                fmt_eta(frac > 0 ? (tn - w0) * (1.0 - frac) / frac : NAN, eta, sizeof eta);
                 fprintf(stderr, "\r  t = %.4f / %g s  step %ld  particles %d  dt %.3g s  ETA %s   ", s->t, sc->t_end,
                         s->step, s->P.n, s->dt, eta);
             }
@@ -394,21 +583,35 @@ int sim_run(const char *scene_path, const RunOptions *opt)
                 i >= 0 ? s->P.x[i] : NAN, i >= 0 ? s->P.y[i] : NAN, s->fail.what, hint);
     }
     const double wall = omp_get_wtime() - w0;
-    const double cpu = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
-    fclose(pf);
-    if (st.settled) { /* the settled value over [t_settled - W, t_end] */
-        SteadyResult s2;
-        steady_check(ser.t, ser.y, ser.n, sc->steady_window, sc->steady_tol, sc->steady_tmin, &s2);
-        st = s2;
+    const double cpu = cpu_prev + (double)(clock() - cpu0) / CLOCKS_PER_SEC;
+    if (fclose(pf) != 0 && !io_failed) { /* every row was flushed: this only reports a late error */
+        io_fail(s, csvpath, errno);
+        status = "failed";
     }
-    write_summary(dir, s, status, &st, steady_idx >= 0 ? sc->steady_probe : "", wall, cpu, counts0);
+    SteadyResult st = rs.st;
+    if (st.settled) { /* the settled value over [t_settled - W, t_end] */
+        steady_check(rs.ser.t, rs.ser.y, rs.ser.n, sc->steady_window, sc->steady_tol, sc->steady_tmin, &st);
+    }
+    char spath[SPH_MAX_PATH + 64];
+    int rc = strcmp(status, "failed") == 0 ? 1 : (strcmp(status, "interrupted") == 0 ? SPH_EXIT_INTERRUPTED : 0);
+    if (write_summary(dir, s, status, &st, steady_idx >= 0 ? sc->steady_probe : "", wall, cpu, &rs, sig, spath,
+                      sizeof spath) != 0) {
+        fprintf(stderr, "sph: %s: cannot write (%s): the run ends without a summary\n", spath, strerror(errno));
+        rc = 1;
+    }
+    if (sig)
+        logmsg(s, "sph: interrupted by %s at step %ld, t = %g s: checkpoint %s/%s, resume with --resume\n",
+               sig == SIGINT ? "SIGINT" : "SIGTERM", s->step, s->t, dir, CKPT_NAME);
     logmsg(s, "sph: %s: t = %g s, %ld steps, dt %.3g..%.3g s, %.1f s wall (%.1f s cpu), %.3g particle-steps/s on %d "
               "threads; injected %ld, removed %ld, lost %ld\n",
            status, s->t, s->step, s->dt_min, s->dt_max, wall, cpu, wall > 0 ? s->particle_steps / wall : 0.0, s->threads,
            s->n_injected, s->n_removed, s->n_lost);
     if (st.settled) logmsg(s, "sph: steady at t = %g s, %s = %.4f m\n", st.t_settled, sc->steady_probe, st.mean);
-    if (s->log) fclose(s->log);
-    free(snapt), free(ser.t), free(ser.y);
+    if (s->log && fclose(s->log) != 0 && rc == 0) {
+        fprintf(stderr, "sph: %s: cannot write (%s)\n", logpath, strerror(errno));
+        rc = 1;
+    }
+    free(rs.snapt), free(rs.ser.t), free(rs.ser.y);
     sim_free(s);
-    return strcmp(status, "failed") == 0 ? 1 : 0;
+    return rc;
 }

@@ -1,10 +1,13 @@
 /* scene.c: read and check the resolved scene (RUN/scene.json, sph/SCENE.md) with cJSON.
  * Every error names scene.json and the key: "scene.json: KEY: problem (got VALUE)". */
+#define _POSIX_C_SOURCE 200809L /* fstat, fileno */
+#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include <cjson/cJSON.h>
 
@@ -21,6 +24,8 @@ static void fail(Ctx *c, const char *key, const char *problem, const cJSON *got)
     if (c->bad) return;
     c->bad = 1;
     char *v = got ? cJSON_PrintUnformatted(got) : NULL;
+    /* the value is quoted at most 200 characters long, so the message always ends in ")" */
+    if (v && strlen(v) > 200) memcpy(v + 197, "...", 4);
     snprintf(c->err, (size_t)c->len, "scene.json: %s: %s (got %s)", key, problem, v ? v : "nothing");
     free(v);
 }
@@ -65,6 +70,13 @@ static void str(Ctx *c, const cJSON *o, const char *key, const char *path, char 
         out[0] = '\0';
         return;
     }
+    if (strlen(v->valuestring) >= (size_t)len) { /* refused, never cut: a cut name can collide with another */
+        char msg[64];
+        snprintf(msg, sizeof msg, "too long, at most %d characters", len - 1);
+        fail(c, path, msg, v);
+        out[0] = '\0';
+        return;
+    }
     snprintf(out, (size_t)len, "%s", v->valuestring);
 }
 
@@ -105,6 +117,20 @@ static int vec(Ctx *c, const cJSON *v, const char *path, double *out, int n)
     return 0;
 }
 
+/* coordinates are bounded (SPH_MAX_COORD): the cell grid and the sample counts derived from them stay
+ * finite and within int (sph/limits.c estimates them before anything is allocated) */
+static int coords(Ctx *c, const cJSON *v, const char *path, const double *x, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (fabs(x[i]) > SPH_MAX_COORD) {
+            char msg[96];
+            snprintf(msg, sizeof msg, "coordinates must be within [-%g, %g] m", SPH_MAX_COORD, SPH_MAX_COORD);
+            fail(c, path, msg, v);
+            return -1;
+        }
+    return 0;
+}
+
 /* array of [x, y] points */
 static double *points(Ctx *c, const cJSON *v, const char *path, int minpts, int *np)
 {
@@ -116,9 +142,9 @@ static double *points(Ctx *c, const cJSON *v, const char *path, int minpts, int 
         return NULL;
     }
     int n = cJSON_GetArraySize(v);
-    double *p = malloc(sizeof(double) * 2 * (size_t)n);
+    double *p = sph_alloc(sizeof(double) * 2 * (size_t)n, path);
     for (int i = 0; i < n; i++)
-        if (vec(c, cJSON_GetArrayItem(v, i), path, p + 2 * i, 2)) {
+        if (vec(c, cJSON_GetArrayItem(v, i), path, p + 2 * i, 2) || coords(c, cJSON_GetArrayItem(v, i), path, p + 2 * i, 2)) {
             free(p);
             return NULL;
         }
@@ -144,27 +170,101 @@ static void item_name(Ctx *c, const cJSON *e, const char *key, int i, char *out)
     str(c, e, "name", path, out, SPH_MAX_NAME, "");
 }
 
+/* printable copy of at most n bytes of s (the JSON near a parse error may hold any byte) */
+static void printable(char *out, const char *s, size_t n)
+{
+    size_t k = 0;
+    for (; k < n && s[k]; k++) out[k] = (s[k] >= 0x20 && s[k] < 0x7f) ? s[k] : '?';
+    out[k] = '\0';
+}
+
+/* a probe name is a column of probes.csv: no separator, quote or control character, not empty, not the
+ * name of another column */
+static void probe_name_ok(Ctx *c, const cJSON *e, int i, const Scene *sc)
+{
+    static const char *const FIXED[] = {"t", "step", "dt", "n_fluid", "n_injected", "n_removed", "n_lost", "ekin",
+                                        "vmax", "rho_err", "energy"};
+    if (c->bad) return;
+    const char *nm = sc->probes[i].name;
+    char path[64];
+    snprintf(path, sizeof path, "probes[%d].name", i);
+    const cJSON *got = cJSON_GetObjectItemCaseSensitive(e, "name");
+    if (!nm[0]) {
+        fail(c, path, "must be a non-empty column name for probes.csv", got);
+        return;
+    }
+    for (const unsigned char *q = (const unsigned char *)nm; *q; q++)
+        if (*q < 0x20 || *q == 0x7f || *q == ',' || *q == '"') {
+            fail(c, path, "must not hold a comma, a double quote or a control character (it is a probes.csv column)", got);
+            return;
+        }
+    for (size_t k = 0; k < sizeof FIXED / sizeof *FIXED; k++)
+        if (!strcmp(nm, FIXED[k])) {
+            fail(c, path, "is the name of a fixed probes.csv column", got);
+            return;
+        }
+    for (int j = 0; j < i; j++)
+        if (!strcmp(nm, sc->probes[j].name)) {
+            fail(c, path, "duplicate probe name (each is a probes.csv column)", got);
+            return;
+        }
+}
+
 int scene_load(const char *path, Scene *sc, char *err, int errlen)
 {
     memset(sc, 0, sizeof *sc);
     Ctx c = {err, errlen, 0};
     FILE *f = fopen(path, "rb");
     if (!f) {
-        snprintf(err, (size_t)errlen, "%s: cannot open", path);
+        snprintf(err, (size_t)errlen, "scene.json: cannot open %s (%s)", path, strerror(errno));
         return 2;
     }
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *buf = malloc((size_t)len + 1);
-    size_t got = fread(buf, 1, (size_t)len, f);
+    /* a directory, a FIFO or a device (/dev/zero) is not a scene; the size is bounded before reading */
+    struct stat stt;
+    if (fstat(fileno(f), &stt) != 0 || !S_ISREG(stt.st_mode)) {
+        snprintf(err, (size_t)errlen, "scene.json: not a regular file (got %s)", path);
+        fclose(f);
+        return 2;
+    }
+    if (stt.st_size > SPH_MAX_SCENE_BYTES) {
+        snprintf(err, (size_t)errlen, "scene.json: file too large, at most %d bytes (got %lld bytes)",
+                 SPH_MAX_SCENE_BYTES, (long long)stt.st_size);
+        fclose(f);
+        return 2;
+    }
+    const size_t len = (size_t)stt.st_size;
+    char *buf = sph_alloc(len + 1, "scene.json");
+    const size_t got = fread(buf, 1, len, f);
+    const int rerr = ferror(f);
     fclose(f);
+    if (rerr || got != len) {
+        snprintf(err, (size_t)errlen, "scene.json: read error (got %zu of %zu bytes of %s)", got, len, path);
+        free(buf);
+        return 2;
+    }
     buf[got] = '\0';
-    cJSON *root = cJSON_Parse(buf);
-    free(buf);
+    if (strlen(buf) != got) {
+        snprintf(err, (size_t)errlen, "scene.json: not valid JSON: a NUL byte at offset %zu (got %zu bytes)",
+                 strlen(buf), got);
+        free(buf);
+        return 2;
+    }
+    const char *end = NULL;
+    /* length + 1 takes in the NUL, so that text after the JSON value is refused */
+    cJSON *root = cJSON_ParseWithLengthOpts(buf, got + 1, &end, 1);
     if (!root) {
-        const char *e = cJSON_GetErrorPtr();
-        snprintf(err, (size_t)errlen, "scene.json: not valid JSON near: %.40s", e ? e : "?");
+        /* the text near the error is copied before the buffer is freed */
+        char near[48];
+        size_t off = end && end >= buf && end <= buf + got ? (size_t)(end - buf) : 0;
+        printable(near, buf + off, 40);
+        snprintf(err, (size_t)errlen, "scene.json: not valid JSON at byte %zu near: %s", off, near);
+        free(buf);
+        return 2;
+    }
+    free(buf);
+    if (!cJSON_IsObject(root)) {
+        fail(&c, "scene.json", "must be a JSON object", root);
+        cJSON_Delete(root);
         return 2;
     }
     char fmt[64];
@@ -179,8 +279,12 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
     if (!c.bad) {
         sc->rho0 = num(&c, ph, "rho0", "physics.rho0", 1e-3, 1e6, 0, 1000.0);
         const cJSON *g = cJSON_GetObjectItemCaseSensitive(ph, "gravity");
-        if (g) vec(&c, g, "physics.gravity", sc->g, 2);
-        else sc->g[0] = 0.0, sc->g[1] = -9.81;
+        if (g) {
+            if (vec(&c, g, "physics.gravity", sc->g, 2) == 0 && hypot(sc->g[0], sc->g[1]) > 1e4)
+                fail(&c, "physics.gravity", "|g| must be at most 1e4 m/s^2", g);
+        } else {
+            sc->g[0] = 0.0, sc->g[1] = -9.81;
+        }
         sc->gamma = num(&c, ph, "gamma", "physics.gamma", 1.0, 20.0, 0, 7.0);
         sc->c0_in = num(&c, ph, "c0", "physics.c0", 0.0, 1e5, 0, 0.0);
         sc->c0_vmax = num(&c, ph, "c0_vmax", "physics.c0_vmax", 0.0, 1e4, 0, 0.0);
@@ -237,7 +341,7 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
         }
     }
     const cJSON *dom = cJSON_GetObjectItemCaseSensitive(root, "domain");
-    if (!c.bad && vec(&c, dom, "domain", sc->domain, 4) == 0 &&
+    if (!c.bad && vec(&c, dom, "domain", sc->domain, 4) == 0 && coords(&c, dom, "domain", sc->domain, 4) == 0 &&
         (sc->domain[2] <= sc->domain[0] || sc->domain[3] <= sc->domain[1]))
         fail(&c, "domain", "must be [xmin, ymin, xmax, ymax] with xmax > xmin and ymax > ymin", dom);
 
@@ -245,7 +349,7 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
     if (!c.bad) {
         sc->nfluids = cJSON_GetArraySize(fl);
         if (sc->nfluids == 0) fail(&c, "fluid", "no fluid region", fl);
-        sc->fluids = calloc((size_t)sc->nfluids + 1, sizeof(FluidRegion));
+        sc->fluids = sph_calloc((size_t)sc->nfluids + 1, sizeof(FluidRegion), "fluid");
         for (int i = 0; i < sc->nfluids && !c.bad; i++) {
             const cJSON *e = cJSON_GetArrayItem(fl, i);
             char p[96];
@@ -263,7 +367,7 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
     const cJSON *wl = list(&c, root, "walls", 0);
     if (!c.bad && wl) {
         sc->nwalls = cJSON_GetArraySize(wl);
-        sc->walls = calloc((size_t)sc->nwalls + 1, sizeof(Wall));
+        sc->walls = sph_calloc((size_t)sc->nwalls + 1, sizeof(Wall), "walls");
         for (int i = 0; i < sc->nwalls && !c.bad; i++) {
             const cJSON *e = cJSON_GetArrayItem(wl, i);
             char p[96];
@@ -275,16 +379,20 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
     const cJSON *il = list(&c, root, "inlets", 0);
     if (!c.bad && il) {
         sc->ninlets = cJSON_GetArraySize(il);
-        sc->inlets = calloc((size_t)sc->ninlets + 1, sizeof(Inlet));
+        /* a buffer particle stores its inlet in an int8_t (sph.h) */
+        if (sc->ninlets > SPH_MAX_INLETS) fail(&c, "inlets", "too many inlets (at most 127)", il);
+        sc->inlets = sph_calloc((size_t)sc->ninlets + 1, sizeof(Inlet), "inlets");
         for (int i = 0; i < sc->ninlets && !c.bad; i++) {
             const cJSON *e = cJSON_GetArrayItem(il, i);
             Inlet *in = &sc->inlets[i];
             char p[96];
             item_name(&c, e, "inlets", i, in->name);
             snprintf(p, sizeof p, "inlets[%d].p0", i);
-            vec(&c, cJSON_GetObjectItemCaseSensitive(e, "p0"), p, in->p0, 2);
+            if (vec(&c, cJSON_GetObjectItemCaseSensitive(e, "p0"), p, in->p0, 2) == 0)
+                coords(&c, cJSON_GetObjectItemCaseSensitive(e, "p0"), p, in->p0, 2);
             snprintf(p, sizeof p, "inlets[%d].p1", i);
-            vec(&c, cJSON_GetObjectItemCaseSensitive(e, "p1"), p, in->p1, 2);
+            if (vec(&c, cJSON_GetObjectItemCaseSensitive(e, "p1"), p, in->p1, 2) == 0)
+                coords(&c, cJSON_GetObjectItemCaseSensitive(e, "p1"), p, in->p1, 2);
             snprintf(p, sizeof p, "inlets[%d].normal", i);
             vec(&c, cJSON_GetObjectItemCaseSensitive(e, "normal"), p, in->normal, 2);
             snprintf(p, sizeof p, "inlets[%d].q", i);
@@ -306,7 +414,9 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
     const cJSON *ol = list(&c, root, "outlets", 0);
     if (!c.bad && ol) {
         sc->noutlets = cJSON_GetArraySize(ol);
-        sc->outlets = calloc((size_t)sc->noutlets + 1, sizeof(Outlet));
+        /* every fluid particle is tested against every outlet at every step */
+        if (sc->noutlets > SPH_MAX_OUTLETS) fail(&c, "outlets", "too many outlets (at most 1000)", ol);
+        sc->outlets = sph_calloc((size_t)sc->noutlets + 1, sizeof(Outlet), "outlets");
         for (int i = 0; i < sc->noutlets && !c.bad; i++) {
             const cJSON *e = cJSON_GetArrayItem(ol, i);
             char p[96];
@@ -314,7 +424,7 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
             snprintf(p, sizeof p, "outlets[%d].box", i);
             const cJSON *b = cJSON_GetObjectItemCaseSensitive(e, "box");
             double *bx = sc->outlets[i].box;
-            if (vec(&c, b, p, bx, 4) == 0 && (bx[2] <= bx[0] || bx[3] <= bx[1]))
+            if (vec(&c, b, p, bx, 4) == 0 && coords(&c, b, p, bx, 4) == 0 && (bx[2] <= bx[0] || bx[3] <= bx[1]))
                 fail(&c, p, "must be [xmin, ymin, xmax, ymax] with max > min", b);
         }
     }
@@ -326,6 +436,7 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
             const cJSON *e = cJSON_GetArrayItem(pl, i);
             char p[96];
             item_name(&c, e, "probes", i, sc->probes[i].name);
+            probe_name_ok(&c, e, i, sc);
             snprintf(p, sizeof p, "probes[%d].x", i);
             sc->probes[i].x = num(&c, e, "x", p, -1e6, 1e6, 1, 0.0);
         }

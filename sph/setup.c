@@ -49,8 +49,9 @@ static void sample_wall(Sim *s, const Wall *w, double ds, int layers, double ldx
     for (int k = 0; k < layers; k++) {
         double off = off0 + k * ldx;
         /* offset vertices along the mitre of the right normals (clamped for sharp turns) */
-        double ox[4096], oy[4096];
-        int m = nv < 4096 ? nv : 4096;
+        /* heap, any vertex count (a fixed array cut long walls) */
+        double *ox = sph_alloc(sizeof(double) * 2 * (size_t)nv, "wall vertices"), *oy = ox + nv;
+        int m = nv;
         for (int i = 0; i < m; i++) {
             double n1x = 0, n1y = 0, n2x = 0, n2y = 0;
             int has1 = i > 0 || closed, has2 = i < m - 1 || closed;
@@ -73,7 +74,7 @@ static void sample_wall(Sim *s, const Wall *w, double ds, int layers, double ldx
         }
         for (int i = 0; i + 1 < m; i++) {
             double ex = ox[i + 1] - ox[i], ey = oy[i + 1] - oy[i], L = hypot(ex, ey);
-            int ns = (int)floor(L / ds + 0.5);
+            int ns = sph_icount(floor(L / ds + 0.5)); /* in range: limits.c */
             if (ns < 1) ns = 1;
             int last = (i + 2 == m) && !closed; /* include the end point of an open polyline */
             for (int q = 0; q < ns + last; q++) {
@@ -83,6 +84,7 @@ static void sample_wall(Sim *s, const Wall *w, double ds, int layers, double ldx
                 particles_add(s, px, py, 0.0, 0.0, s->sc.rho0, KIND_BOUNDARY, -1);
             }
         }
+        free(ox);
     }
 }
 
@@ -165,7 +167,7 @@ int sim_setup(Sim *s, char *err, int errlen)
             for (int k = 0; k + 1 < wl->nv; k++) {
                 const double ax = wl->pts[2 * k], ay = wl->pts[2 * k + 1];
                 const double ex = wl->pts[2 * k + 2] - ax, ey = wl->pts[2 * k + 3] - ay;
-                const int ns = (int)ceil(hypot(ex, ey) / (0.25 * dx));
+                const int ns = sph_icount(ceil(hypot(ex, ey) / (0.25 * dx)));
                 for (int q = 0; q <= ns; q++) {
                     const double x = ax + ex * q / (ns ? ns : 1), y = ay + ey * q / (ns ? ns : 1);
                     if (!inside_polygon(r->poly, r->nv, x, y)) continue;
@@ -188,7 +190,7 @@ int sim_setup(Sim *s, char *err, int errlen)
             x0 = fmin(x0, r->poly[2 * i]), x1 = fmax(x1, r->poly[2 * i]);
             y0 = fmin(y0, r->poly[2 * i + 1]), y1 = fmax(y1, r->poly[2 * i + 1]);
         }
-        int nx = (int)floor((x1 - x0) / dx + 1e-9), ny = (int)floor((y1 - y0) / dx + 1e-9);
+        int nx = sph_icount(floor((x1 - x0) / dx + 1e-9)), ny = sph_icount(floor((y1 - y0) / dx + 1e-9));
         int added = 0;
         for (int j = 0; j < ny; j++)
             for (int i = 0; i < nx; i++) {
@@ -219,7 +221,7 @@ int sim_setup(Sim *s, char *err, int errlen)
     for (int k = 0; k < sc->ninlets; k++) {
         Inlet *in = &sc->inlets[k];
         double ex = in->p1[0] - in->p0[0], ey = in->p1[1] - in->p0[1], L = hypot(ex, ey);
-        int ns = (int)floor(L / dx + 0.5);
+        int ns = sph_icount(floor(L / dx + 0.5));
         if (ns < 1) ns = 1;
         in->nlayers = (int)ceil(2.0 * s->h / dx) + 1;
         for (int l = 0; l < in->nlayers; l++)

@@ -13,6 +13,11 @@ enum { KIND_FLUID = 0, KIND_BOUNDARY = 1, KIND_BUFFER = 2, KIND_REMOVED = 3 };
 
 #define SPH_MAX_NAME 64
 #define SPH_MAX_PROBES 16
+#define SPH_MAX_INLETS 127              /* Particles.inlet is an int8_t */
+#define SPH_MAX_OUTLETS 1000
+#define SPH_MAX_COORD 1e6               /* [m] bound of every coordinate in scene.json */
+#define SPH_MAX_SCENE_BYTES (16 << 20)  /* scene.json size limit: cJSON needs ~10 x the text in memory */
+#define SPH_MAX_PATH 4096               /* longest scene.json path (and `source`) the core accepts, bytes */
 
 typedef struct {
     char name[SPH_MAX_NAME];
@@ -81,7 +86,7 @@ typedef struct {
     double steady_window, steady_tol, steady_tmin; /* [s], [m], [s] */
     double domain[4];  /* xmin, ymin, xmax, ymax [m] */
     char name[SPH_MAX_NAME];
-    char source[256];
+    char source[SPH_MAX_PATH];
     FluidRegion *fluids; int nfluids;
     Wall *walls; int nwalls;
     Inlet *inlets; int ninlets;
@@ -108,11 +113,12 @@ typedef struct {
 } Particles;
 
 /* Why a run stopped early (run.c writes it to summary.json "failure"). */
-typedef enum { FAIL_NONE = 0, FAIL_NONFINITE, FAIL_WALL, FAIL_ENERGY, FAIL_MACH } FailKind;
+typedef enum { FAIL_NONE = 0, FAIL_NONFINITE, FAIL_WALL, FAIL_ENERGY, FAIL_MACH, FAIL_IO } FailKind;
 typedef struct {
     FailKind kind;
     int index;      /* particle index (-1: none) */
     char what[400]; /* what was measured, one sentence */
+    char path[SPH_MAX_PATH + 128]; /* FAIL_IO: the file that could not be written */
 } Failure;
 
 /* Whole-fluid diagnostics at one instant (probe.c), per unit width. */
@@ -163,6 +169,7 @@ typedef struct {
     double *tbuf;      /* per-thread accumulators of the symmetric pair loop */
     int tbuf_cap, tbuf_threads;
     FILE *log;
+    int log_errno;     /* a write to log.txt failed (errno; output.c), the run stops with an io_error */
     Failure fail;      /* set when a check stops the run */
     /* health checks (health.c) */
     double z_ref;      /* lowest fluid height along -g at t = 0 [m] (energy datum) */
@@ -175,14 +182,39 @@ typedef struct {
     char warning[400];  /* its text, without the "sph: warning: " prefix (summary.json health.warnings) */
 } Sim;
 
+/* limits.c: size limits of a job, checked before anything is allocated (exit 2 with the estimate) */
+#define SPH_MAX_PARTICLES 1e9  /* int indices and the doubling capacity (particles.c) */
+#define SPH_MAX_CELLS 1e9      /* int cell indices */
+#define SPH_MAX_VERTICES 1e7
+#define SPH_MAX_SETUP_WORK 1e11 /* point-in-polygon tests of the set-up (minutes) */
+#define SPH_MAX_STEPS 1e9
+#define SPH_MAX_PROBE_ROWS 1e8
+#define SPH_MAX_SNAPSHOTS 1e6
+typedef struct {
+    long max_particles; /* 0: SPH_MAX_PARTICLES */
+    int threads;        /* OpenMP threads (per-thread buffers) */
+    double memory;      /* bytes the job may use; 0: limits_memory_available() */
+} LimitOptions;
+double limits_memory_available(void); /* 0.8 x min(physical memory, RLIMIT_AS, RLIMIT_DATA) [bytes] */
+int limits_check(const Scene *sc, const LimitOptions *lo, char *err, int errlen); /* 0 ok; 2 refused */
+
 /* scene.c */
 int scene_load(const char *path, Scene *sc, char *err, int errlen); /* 0 ok; 2 bad scene */
 void scene_free(Scene *sc);
 
 /* particles.c */
+/* malloc/calloc that never return NULL: on failure they print "sph: out of memory: N bytes for WHAT" and
+ * exit with status 1 (the size limits of limits.c refuse a scene that cannot fit before this can happen) */
+void *sph_alloc(size_t bytes, const char *what);
+void *sph_calloc(size_t n, size_t size, const char *what);
+void *sph_realloc(void *p, size_t bytes, const char *what);
+/* a count from a floating-point expression, for loops: v in [0, INT_MAX] as an int (truncated), NaN and
+ * negative values give 0, larger ones INT_MAX (limits.c keeps the real counts far below it) */
+int sph_icount(double v);
 void particles_alloc(Particles *P, int cap);
 void particles_free(Particles *P);
 void particles_reserve(Sim *s, int need);
+void particles_set_capacity(Sim *s, int cap); /* both particle sets to exactly cap (restart) */
 #define SPH_PAD 16 /* padding entries after the last particle (>= the vector length, see forces_pairs.h) */
 void particles_pad(Particles *P, double rho0);
 int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, int kind, int inlet);
@@ -230,9 +262,12 @@ double tait_energy(double rho, double rho0, double B, double gamma); /* internal
 void health_init(Sim *s);                        /* after sim_setup: datum, E_ref, which checks apply */
 int health_check(Sim *s, const Diagnostics *d);  /* 1: stop (s->fail filled); warnings go to the log */
 
-/* output.c */
+/* output.c: every file is written to PATH.tmp, flushed, fsync'ed and renamed, so a final name never holds a
+ * partial file; on failure the temporary file is removed, errno tells why and -1 is returned */
 int write_vtp(const Sim *s, const char *path);
 int write_pvd(const char *dir, const double *times, int n);
+int write_file_atomic(const char *path, const void *data, size_t n); /* also fsyncs the directory */
+int fsync_dir_of(const char *path);
 void logmsg(Sim *s, const char *fmt, ...)
 #ifdef __GNUC__
     __attribute__((format(printf, 2, 3)))

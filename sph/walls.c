@@ -19,8 +19,8 @@ void walls_index(Sim *s)
     int nseg = 0;
     for (int w = 0; w < s->sc.nwalls; w++) nseg += s->sc.walls[w].nv - 1;
     s->nseg = nseg;
-    s->seg = malloc(sizeof(double) * 4 * (size_t)(nseg + 1));
-    s->segw = malloc(sizeof(int) * (size_t)(nseg + 1));
+    s->seg = sph_alloc(sizeof(double) * 4 * (size_t)(nseg + 1), "the wall segments");
+    s->segw = sph_alloc(sizeof(int) * (size_t)(nseg + 1), "the wall segments");
     int k = 0;
     for (int w = 0; w < s->sc.nwalls; w++)
         for (int i = 0; i + 1 < s->sc.walls[w].nv; i++, k++) {
@@ -28,20 +28,25 @@ void walls_index(Sim *s)
             s->segw[k] = w;
         }
     /* two passes: count, then fill; each segment marks the cells along it (steps of size/4) and neighbours */
-    int *cnt = calloc((size_t)nc + 1, sizeof(int));
-    unsigned char *mark = calloc((size_t)nc, 1);
+    int *cnt = sph_calloc((size_t)nc + 1, sizeof(int), "the wall cell lists");
+    unsigned char *mark = sph_calloc((size_t)nc, 1, "the wall cell lists");
     int *list = NULL;
+    int *touched = NULL, tcap = 0; /* cells marked by the current segment (grows: any segment length) */
     for (int pass = 0; pass < 2; pass++) {
-        int *fill = pass ? calloc((size_t)nc + 1, sizeof(int)) : NULL;
+        int *fill = pass ? sph_calloc((size_t)nc + 1, sizeof(int), "the wall cell lists") : NULL;
         for (int q = 0; q < nseg; q++) {
             const double *g = s->seg + 4 * q;
             const double L = hypot(g[2] - g[0], g[3] - g[1]);
-            const int ns = (int)ceil(4.0 * L / cl->size) + 1;
-            int touched[4096];
+            const int ns = sph_icount(ceil(4.0 * L / cl->size)) + 1; /* in range: limits.c */
             int nt = 0;
             for (int t = 0; t <= ns; t++) {
                 double x = g[0] + (g[2] - g[0]) * t / ns, y = g[1] + (g[3] - g[1]) * t / ns;
-                int cx = (int)floor((x - cl->x0) / cl->size), cy = (int)floor((y - cl->y0) / cl->size);
+                /* the cell of the sample, clamped just outside the grid before the cast (segments lie in the
+                 * grid; a NaN or far point must not overflow the int) */
+                double fx = floor((x - cl->x0) / cl->size), fy = floor((y - cl->y0) / cl->size);
+                fx = fx > -2.0 ? (fx < cl->nx + 1.0 ? fx : cl->nx + 1.0) : -2.0;
+                fy = fy > -2.0 ? (fy < cl->ny + 1.0 ? fy : cl->ny + 1.0) : -2.0;
+                int cx = (int)fx, cy = (int)fy;
                 for (int dy = -1; dy <= 1; dy++)
                     for (int dx = -1; dx <= 1; dx++) {
                         int X = cx + dx, Y = cy + dy;
@@ -51,22 +56,26 @@ void walls_index(Sim *s)
                         mark[c] = 1;
                         if (pass == 0) cnt[c]++;
                         else list[s->segstart[c] + fill[c]++] = q;
-                        if (nt < 4096) touched[nt++] = c;
-                        else mark[c] = 0; /* very long segment: allow re-marking (duplicates are harmless) */
+                        if (nt == tcap) {
+                            tcap = tcap ? 2 * tcap : 4096;
+                            touched = sph_realloc(touched, sizeof(int) * (size_t)tcap, "the wall cell lists");
+                        }
+                        touched[nt++] = c;
                     }
             }
             for (int t = 0; t < nt; t++) mark[touched[t]] = 0;
         }
         if (pass == 0) {
-            s->segstart = malloc(sizeof(int) * ((size_t)nc + 1));
+            s->segstart = sph_alloc(sizeof(int) * ((size_t)nc + 1), "the wall cell lists");
             int acc = 0;
             for (int c = 0; c < nc; c++) s->segstart[c] = acc, acc += cnt[c];
             s->segstart[nc] = acc;
-            list = malloc(sizeof(int) * (size_t)(acc + 1));
+            list = sph_alloc(sizeof(int) * ((size_t)acc + 1), "the wall cell lists");
         }
         free(fill);
     }
     s->seglist = list;
+    free(touched);
     free(cnt);
     free(mark);
 }
