@@ -19,9 +19,16 @@ LDLIBS  := -lcjson -lm
 SPH_SRC := $(filter-out sph/main.c,$(wildcard sph/*.c))
 SPH_HDR := $(wildcard sph/*.h)
 C_TESTS := $(patsubst tests/c/%.c,build/%,$(wildcard tests/c/test_*.c))
+# the core and the C tests under AddressSanitizer + UndefinedBehaviorSanitizer (+ float-cast-overflow, which
+# -fsanitize=undefined leaves out); the first finding aborts (-fno-sanitize-recover)
+ASAN_CFLAGS := -std=c99 -O1 -g -fno-omit-frame-pointer -Wall -Wextra -pedantic -fopenmp \
+  -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+ASAN_TESTS := $(patsubst tests/c/%.c,build/asan/%,$(wildcard tests/c/test_*.c))
+ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=86 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  OMP_NUM_THREADS=1
 
 .DEFAULT_GOAL := help
-.PHONY: help setup build test test-c test-py test-slow run-sph run-foam report sweep bench clean
+.PHONY: help setup build test test-c test-py test-slow test-asan fuzz-core run-sph run-foam report sweep bench clean
 
 help:  ## list the targets
 	@awk 'BEGIN{FS=":.*## "} /^[a-z][a-z-]*:.*## /{printf "  make %-10s %s\n", $$1, $$2}' $(MAKEFILE_LIST)
@@ -51,6 +58,26 @@ test-c: $(C_TESTS)  ## C unit tests of the SPH core
 
 test-slow: build .venv/.installed  ## long runs and the extremes (pytest -m slow)
 	$(PY) -m pytest -q -m slow
+
+build/asan/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
+	@mkdir -p build/asan
+	$(CC) $(ASAN_CFLAGS) -o $@ sph/main.c $(SPH_SRC) $(LDLIBS)
+
+build/asan/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
+	@mkdir -p build/asan
+	$(CC) $(ASAN_CFLAGS) -Isph -o $@ $< $(SPH_SRC) $(LDLIBS)
+
+test-asan: build/asan/sph $(ASAN_TESTS) .venv/.installed  ## C tests, a short weir run and the fuzz slice under ASan + UBSan
+	@set -e; for t in $(ASAN_TESTS); do echo "== $$t"; $(ASAN_ENV) $$t; done
+	@echo "== weir A2, dx 0.08 m, 0.3 s under build/asan/sph"
+	rm -rf build/asan/weir-run
+	$(ASAN_ENV) SPH_CORE=build/asan/sph $(PY) -m sph weir --case A2 --dx 0.08 --t-end 0.3 --fixed --threads 1 \
+	  --quiet -o build/asan/weir-run
+	@echo "== fuzz slice of scene.json under build/asan/sph"
+	$(ASAN_ENV) SPH_FUZZ_CORE=build/asan/sph $(PY) -m pytest -q -p no:cacheprovider tests/test_fuzz_core.py
+
+fuzz-core: build/sph .venv/.installed  ## the full fuzz run of the core's scene.json (>= 5,000 cases; pytest -m fuzz)
+	$(PY) -m pytest -q -m fuzz tests/test_fuzz_core.py
 
 run-sph: build/sph .venv/.installed  ## SPH weir run (default: A2, coarse, trimmed domain, until the head settles)
 	$(PY) -m sph weir --case $(CASE) $(if $(strip $(Q)),--Q $(Q)) $(if $(strip $(Z)),--z $(Z)) --dx $(DX) \

@@ -112,12 +112,15 @@ int limits_check(const Scene *sc, const LimitOptions *lo, char *err, int errlen)
         return 2;
     }
     if (total > maxp || mem > avail) {
+        /* the key to change: run.t_end when the scene itself would fit and the inflow over t_end does not */
+        const double fixed = fluid + walls + buffers;
+        const int by_time = fixed <= maxp && fixed * bpp <= avail;
         snprintf(err, (size_t)errlen,
-                 "scene.json: numerics.dx: the scene needs up to %.3g particles (fluid lattice %.3g, walls %.3g, "
+                 "scene.json: %s: the scene needs up to %.3g particles (fluid lattice %.3g, walls %.3g, "
                  "inlet buffers %.3g, inflow over run.t_end %.3g) and about %s of memory; the limit is %.3g "
                  "particles%s and %s of memory (got %g)",
-                 total, fluid, walls, buffers, inflow, mb, maxp, lo->max_particles > 0 ? " (--max-particles)" : "",
-                 ab, dx);
+                 by_time ? "run.t_end" : "numerics.dx", total, fluid, walls, buffers, inflow, mb, maxp,
+                 lo->max_particles > 0 ? " (--max-particles)" : "", ab, by_time ? sc->t_end : dx);
         return 2;
     }
     if (cells > SPH_MAX_CELLS || mem + cmem > avail) {

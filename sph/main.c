@@ -23,7 +23,7 @@ static const char USAGE[] =
     "                         back to the checkpoint's rows and appended to)\n"
     "  --checkpoint-every MIN write RUN/checkpoint.bin every MIN wall-clock minutes (default 10; 0: only at\n"
     "                         SIGINT/SIGTERM)\n"
-    "  --checkpoint-steps N   also write it every N time steps (tests)\n"
+    "  --checkpoint-steps N   also write it every N time steps and at the end of the run (tests)\n"
     "  --max-particles N      refuse a scene that needs more than N particles (default: what memory holds)\n"
     "SIGINT or SIGTERM: the current step is finished, checkpoint.bin, the last snapshot and summary.json\n"
     "(status \"interrupted\") are written, exit status 3; a second signal kills at once.\n"

@@ -578,12 +578,22 @@ int sim_run(const char *scene_path, const RunOptions *opt)
         const char *hint = fail_hint(s->fail.kind);
         logmsg(s, "\nsph: FAILED (%s) at step %ld, t = %g s: %s; %s\n", FAIL_NAMES[s->fail.kind], s->step, s->t,
                s->fail.what, hint);
-        fprintf(stderr, "sph: %s/scene.json: FAILED (%s) at step %ld, t = %g s, particle id %lld at (%g, %g) m: %s; %s\n",
-                dir, FAIL_NAMES[s->fail.kind], s->step, s->t, i >= 0 ? (long long)s->P.id[i] : -1LL,
-                i >= 0 ? s->P.x[i] : NAN, i >= 0 ? s->P.y[i] : NAN, s->fail.what, hint);
+        char who[160] = "";
+        if (i >= 0)
+            snprintf(who, sizeof who, ", particle id %lld at (%g, %g) m", (long long)s->P.id[i], s->P.x[i], s->P.y[i]);
+        fprintf(stderr, "sph: %s/scene.json: FAILED (%s) at step %ld, t = %g s%s: %s; %s\n", dir,
+                FAIL_NAMES[s->fail.kind], s->step, s->t, who, s->fail.what, hint);
     }
     const double wall = omp_get_wtime() - w0;
     const double cpu = cpu_prev + (double)(clock() - cpu0) / CLOCKS_PER_SEC;
+    /* with --checkpoint-steps the final state is checkpointed too (a test compares it with a resumed run) */
+    if (opt->checkpoint_steps > 0 && (!strcmp(status, "completed") || !strcmp(status, "steady"))) {
+        rs.wall = wall, rs.cpu = cpu;
+        if (checkpoint_write(dir, s, &rs, scene_hash, path, (int)sizeof path) != 0) {
+            io_fail(s, path, errno);
+            status = "failed";
+        }
+    }
     if (fclose(pf) != 0 && !io_failed) { /* every row was flushed: this only reports a late error */
         io_fail(s, csvpath, errno);
         status = "failed";

@@ -210,6 +210,34 @@ static void probe_name_ok(Ctx *c, const cJSON *e, int i, const Scene *sc)
         }
 }
 
+/* offset of the first byte that is not well-formed UTF-8 (RFC 3629: no overlongs, no surrogates, at most
+ * U+10FFFF), or n: JSON is UTF-8 (RFC 8259), and the names go back out into summary.json and probes.csv */
+static size_t utf8_bad(const unsigned char *s, size_t n)
+{
+    size_t i = 0;
+    while (i < n) {
+        const unsigned c = s[i];
+        size_t k;
+        unsigned cp;
+        if (c < 0x80) {
+            i++;
+            continue;
+        }
+        if (c >= 0xc2 && c <= 0xdf) k = 1, cp = c & 0x1f;
+        else if (c >= 0xe0 && c <= 0xef) k = 2, cp = c & 0x0f;
+        else if (c >= 0xf0 && c <= 0xf4) k = 3, cp = c & 0x07;
+        else return i;
+        for (size_t j = 1; j <= k; j++) {
+            if (i + j >= n || (s[i + j] & 0xc0) != 0x80) return i;
+            cp = cp << 6 | (s[i + j] & 0x3f);
+        }
+        if ((k == 2 && (cp < 0x800 || (cp >= 0xd800 && cp <= 0xdfff))) || (k == 3 && (cp < 0x10000 || cp > 0x10ffff)))
+            return i;
+        i += k + 1;
+    }
+    return n;
+}
+
 int scene_load(const char *path, Scene *sc, char *err, int errlen)
 {
     memset(sc, 0, sizeof *sc);
@@ -238,14 +266,23 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
     const int rerr = ferror(f);
     fclose(f);
     if (rerr || got != len) {
-        snprintf(err, (size_t)errlen, "scene.json: read error (got %zu of %zu bytes of %s)", got, len, path);
+        snprintf(err, (size_t)errlen, "scene.json: byte %zu: read error (got %zu of %zu bytes of %s)", got, got, len,
+                 path);
         free(buf);
         return 2;
     }
     buf[got] = '\0';
     if (strlen(buf) != got) {
-        snprintf(err, (size_t)errlen, "scene.json: not valid JSON: a NUL byte at offset %zu (got %zu bytes)",
-                 strlen(buf), got);
+        snprintf(err, (size_t)errlen, "scene.json: byte %zu: not valid JSON, a NUL byte (got %zu bytes)", strlen(buf),
+                 got);
+        free(buf);
+        return 2;
+    }
+    const size_t bad8 = utf8_bad((const unsigned char *)buf, got);
+    if (bad8 < got) {
+        char near[48];
+        printable(near, buf + bad8, 40);
+        snprintf(err, (size_t)errlen, "scene.json: byte %zu: not valid UTF-8 (got \"%s\")", bad8, near);
         free(buf);
         return 2;
     }
@@ -257,7 +294,7 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
         char near[48];
         size_t off = end && end >= buf && end <= buf + got ? (size_t)(end - buf) : 0;
         printable(near, buf + off, 40);
-        snprintf(err, (size_t)errlen, "scene.json: not valid JSON at byte %zu near: %s", off, near);
+        snprintf(err, (size_t)errlen, "scene.json: byte %zu: not valid JSON (got \"%s\")", off, near);
         free(buf);
         return 2;
     }
