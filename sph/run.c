@@ -297,11 +297,9 @@ static int csv_put(FILE *pf, const char *row, size_t n, int64_t *bytes)
     return -1;
 }
 
-int sim_run(const char *scene_path, const RunOptions *opt)
+/* the run; every early return leaves its allocations and open files to sim_run (no leak on any path) */
+static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *rsp, FILE **pfp)
 {
-    static Sim sim;
-    Sim *s = &sim;
-    memset(s, 0, sizeof *s);
     char err[2048];
     /* the outputs are named from the scene's directory: a path too long for them is refused, never cut */
     const size_t plen = strlen(scene_path);
@@ -374,31 +372,29 @@ int sim_run(const char *scene_path, const RunOptions *opt)
     particles_alloc(&s->S, 1024);
     if (sim_setup(s, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
-        if (s->log) fprintf(s->log, "%s\n", err), fclose(s->log);
+        if (s->log) fprintf(s->log, "%s\n", err);
         return 2;
     }
-    RunState rs;
-    memset(&rs, 0, sizeof rs);
-    rs.snapcap = 64;
-    rs.snapt = sph_alloc(sizeof(double) * (size_t)rs.snapcap, "the snapshot list");
-    rs.st = (SteadyResult){0, NAN, NAN, NAN, NAN, NAN};
-    rs.last_snap_step = -1;
-    rs.resumed_step = -1;
+    rsp->snapcap = 64;
+    rsp->snapt = sph_alloc(sizeof(double) * (size_t)rsp->snapcap, "the snapshot list");
+    rsp->st = (SteadyResult){0, NAN, NAN, NAN, NAN, NAN};
+    rsp->last_snap_step = -1;
+    rsp->resumed_step = -1;
     for (int i = 0; i < s->P.n; i++)
-        rs.counts0[s->P.kind[i] == KIND_FLUID ? 0 : (s->P.kind[i] == KIND_BOUNDARY ? 1 : 2)]++;
+        rsp->counts0[s->P.kind[i] == KIND_FLUID ? 0 : (s->P.kind[i] == KIND_BOUNDARY ? 1 : 2)]++;
     const Scene *sc = &s->sc;
     if (opt->resume) {
-        if (checkpoint_read(dir, s, &rs, scene_hash, err, sizeof err)) {
+        if (checkpoint_read(dir, s, rsp, scene_hash, err, sizeof err)) {
             fprintf(stderr, "%s\n", err);
-            if (s->log) fprintf(s->log, "%s\n", err), fclose(s->log);
+            if (s->log) fprintf(s->log, "%s\n", err);
             return 2;
         }
-        ck_probes_bytes = rs.probes_bytes;
+        ck_probes_bytes = rsp->probes_bytes;
         logmsg(s, "sph: resumed %s at step %ld, t = %.9g s, from %s/%s (resume %d)\n", sc->name, s->step, s->t, dir,
-               CKPT_NAME, rs.resumed);
+               CKPT_NAME, rsp->resumed);
     } else {
         logmsg(s, "sph: %s (%s): %d fluid, %d boundary, %d buffer particles; dx = %g m, h = %g m, c0 = %g m/s (%s)\n",
-               sc->name, sc->source, rs.counts0[0], rs.counts0[1], rs.counts0[2], sc->dx, s->h, s->c0, s->c0_rule);
+               sc->name, sc->source, rsp->counts0[0], rsp->counts0[1], rsp->counts0[2], sc->dx, s->h, s->c0, s->c0_rule);
         logmsg(s, "sph: kernel %s, viscosity %s (alpha %g, beta %g, nu %g), boundary %s, density %s, integrator %s, "
                   "%d threads\n",
                scheme_name(KERNEL_NAMES, sc->kernel), scheme_name(VISC_NAMES, sc->visc), sc->alpha, sc->beta, sc->nu,
@@ -411,14 +407,14 @@ int sim_run(const char *scene_path, const RunOptions *opt)
     int steady_idx = -1;
     for (int i = 0; i < sc->nprobes; i++)
         if (strcmp(sc->probes[i].name, sc->steady_probe) == 0) steady_idx = i;
-    FILE *pf = NULL;
+    FILE *pf = NULL; /* *pfp: closed by the caller on an early return */
     /* a row is at most 11 numbers and 16 probes of 24 characters each */
     char row[64 * (11 + SPH_MAX_PROBES) + SPH_MAX_NAME * SPH_MAX_PROBES];
     int io_failed = 0;
     if (opt->resume) {
         /* probes.csv continues from the rows the checkpoint had: later ones (from after the checkpoint, or
          * the interrupted run's last row) are cut, so no row is doubled */
-        pf = fopen(csvpath, "r+b");
+        pf = *pfp = fopen(csvpath, "r+b");
         struct stat st;
         if (!pf || fstat(fileno(pf), &st) != 0) {
             fprintf(stderr, "%s: cannot open (%s)\n", csvpath, strerror(errno));
@@ -433,12 +429,12 @@ int sim_run(const char *scene_path, const RunOptions *opt)
             io_fail(s, csvpath, errno);
             io_failed = 1;
         }
-        rs.probes_bytes = ck_probes_bytes;
+        rsp->probes_bytes = ck_probes_bytes;
         /* the snapshot list as it was at the checkpoint (later snapshot files are overwritten as the run goes) */
         snprintf(path, sizeof path, "%s/series.pvd", dir);
-        if (!io_failed && write_pvd(dir, rs.snapt, rs.nsnap) != 0) io_fail(s, path, errno), io_failed = 1;
+        if (!io_failed && write_pvd(dir, rsp->snapt, rsp->nsnap) != 0) io_fail(s, path, errno), io_failed = 1;
     } else {
-        pf = fopen(csvpath, "w");
+        pf = *pfp = fopen(csvpath, "w");
         if (!pf) {
             fprintf(stderr, "%s: cannot write (%s)\n", csvpath, strerror(errno));
             return 1;
@@ -446,21 +442,21 @@ int sim_run(const char *scene_path, const RunOptions *opt)
         int k = snprintf(row, sizeof row, "t,step,dt,n_fluid,n_injected,n_removed,n_lost,ekin,vmax,rho_err,energy");
         for (int i = 0; i < sc->nprobes; i++) k += snprintf(row + k, sizeof row - (size_t)k, ",%s", sc->probes[i].name);
         k += snprintf(row + k, sizeof row - (size_t)k, "\n");
-        if (csv_put(pf, row, (size_t)k, &rs.probes_bytes) != 0) io_fail(s, csvpath, errno), io_failed = 1;
+        if (csv_put(pf, row, (size_t)k, &rsp->probes_bytes) != 0) io_fail(s, csvpath, errno), io_failed = 1;
     }
 
     const int tty = isatty(2) && !opt->quiet;
-    const double w0 = omp_get_wtime() - rs.wall;
+    const double w0 = omp_get_wtime() - rsp->wall;
     const clock_t cpu0 = clock();
-    const double cpu_prev = rs.cpu;
-    double last_prog = w0 + rs.wall, last_ckpt = omp_get_wtime();
+    const double cpu_prev = rsp->cpu;
+    double last_prog = w0 + rsp->wall, last_ckpt = omp_get_wtime();
     const char *status = "completed";
     int stop = io_failed; /* a check failed with a finite state: write the probe row and snapshot of it, then stop */
     int sig = 0;
 
     for (;;) {
         const int done = s->t >= sc->t_end - 1e-12 || (opt->max_steps > 0 && s->step >= opt->max_steps);
-        if (!io_failed && (s->t >= rs.next_probe - 1e-12 || done || stop)) {
+        if (!io_failed && (s->t >= rsp->next_probe - 1e-12 || done || stop)) {
             Diagnostics dg;
             sim_diagnostics(s, &dg);
             int k = snprintf(row, sizeof row, "%.9g,%ld,%.6g,%d,%ld,%ld,%ld,%.9g,%.6g,%.6g,%.9g", s->t, s->step, s->dt,
@@ -469,35 +465,35 @@ int sim_run(const char *scene_path, const RunOptions *opt)
                 double y = probe_surface(s, sc->probes[i].x);
                 if (isfinite(y)) k += snprintf(row + k, sizeof row - (size_t)k, ",%.9g", y);
                 else k += snprintf(row + k, sizeof row - (size_t)k, ",nan");
-                if (i == steady_idx) series_push(&rs.ser, s->t, y);
+                if (i == steady_idx) series_push(&rsp->ser, s->t, y);
             }
             k += snprintf(row + k, sizeof row - (size_t)k, "\n");
-            if (csv_put(pf, row, (size_t)k, &rs.probes_bytes) != 0) {
+            if (csv_put(pf, row, (size_t)k, &rsp->probes_bytes) != 0) {
                 io_fail(s, csvpath, errno);
                 io_failed = stop = 1;
             }
-            while (rs.next_probe <= s->t + 1e-12) rs.next_probe += sc->probe_interval;
-            if (steady_idx >= 0 && !rs.st.settled)
-                steady_check(rs.ser.t, rs.ser.y, rs.ser.n, sc->steady_window, sc->steady_tol, sc->steady_tmin, &rs.st);
+            while (rsp->next_probe <= s->t + 1e-12) rsp->next_probe += sc->probe_interval;
+            if (steady_idx >= 0 && !rsp->st.settled)
+                steady_check(rsp->ser.t, rsp->ser.y, rsp->ser.n, sc->steady_window, sc->steady_tol, sc->steady_tmin, &rsp->st);
             if (!stop) stop = health_check(s, &dg);
         }
-        const int steady_stop = sc->until_steady && rs.st.settled;
-        if (!io_failed && (s->t >= rs.next_snap - 1e-12 || done || steady_stop || stop) &&
-            rs.last_snap_step != s->step) {
-            if (rs.nsnap == rs.snapcap)
-                rs.snapcap *= 2, rs.snapt = sph_realloc(rs.snapt, sizeof(double) * (size_t)rs.snapcap, "the snapshot list");
-            snprintf(path, sizeof path, "%s/snapshots/particles_%06d.vtp", dir, rs.nsnap);
+        const int steady_stop = sc->until_steady && rsp->st.settled;
+        if (!io_failed && (s->t >= rsp->next_snap - 1e-12 || done || steady_stop || stop) &&
+            rsp->last_snap_step != s->step) {
+            if (rsp->nsnap == rsp->snapcap)
+                rsp->snapcap *= 2, rsp->snapt = sph_realloc(rsp->snapt, sizeof(double) * (size_t)rsp->snapcap, "the snapshot list");
+            snprintf(path, sizeof path, "%s/snapshots/particles_%06d.vtp", dir, rsp->nsnap);
             if (write_vtp(s, path) == 0) {
-                rs.snapt[rs.nsnap++] = s->t;
-                if (write_pvd(dir, rs.snapt, rs.nsnap) != 0) {
+                rsp->snapt[rsp->nsnap++] = s->t;
+                if (write_pvd(dir, rsp->snapt, rsp->nsnap) != 0) {
                     snprintf(path, sizeof path, "%s/series.pvd", dir);
                     io_fail(s, path, errno), io_failed = stop = 1;
                 }
             } else {
                 io_fail(s, path, errno), io_failed = stop = 1;
             }
-            rs.last_snap_step = s->step;
-            while (rs.next_snap <= s->t + 1e-12) rs.next_snap += sc->snapshot_interval;
+            rsp->last_snap_step = s->step;
+            while (rsp->next_snap <= s->t + 1e-12) rsp->next_snap += sc->snapshot_interval;
         }
         if (s->log_errno && !io_failed) io_fail(s, logpath, s->log_errno), io_failed = stop = 1;
         if (stop) {
@@ -516,9 +512,9 @@ int sim_run(const char *scene_path, const RunOptions *opt)
         const int due = s->step > 0 && ((opt->checkpoint_every > 0 && now - last_ckpt >= 60.0 * opt->checkpoint_every) ||
                                         (opt->checkpoint_steps > 0 && s->step % opt->checkpoint_steps == 0));
         if (due || (sig && opt->checkpoint_every >= 0)) {
-            rs.wall = now - w0;
-            rs.cpu = cpu_prev + (double)(clock() - cpu0) / CLOCKS_PER_SEC;
-            if (checkpoint_write(dir, s, &rs, scene_hash, path, (int)sizeof path) != 0) {
+            rsp->wall = now - w0;
+            rsp->cpu = cpu_prev + (double)(clock() - cpu0) / CLOCKS_PER_SEC;
+            if (checkpoint_write(dir, s, rsp, scene_hash, path, (int)sizeof path) != 0) {
                 io_fail(s, path, errno);
                 io_failed = 1;
                 status = "failed";
@@ -529,13 +525,13 @@ int sim_run(const char *scene_path, const RunOptions *opt)
         }
         if (sig) { /* the last state as a snapshot (the resumed run overwrites it: the checkpoint comes first) */
             status = "interrupted";
-            if (rs.last_snap_step != s->step) {
-                if (rs.nsnap == rs.snapcap)
-                    rs.snapcap *= 2, rs.snapt = sph_realloc(rs.snapt, sizeof(double) * (size_t)rs.snapcap, "the snapshot list");
-                snprintf(path, sizeof path, "%s/snapshots/particles_%06d.vtp", dir, rs.nsnap);
+            if (rsp->last_snap_step != s->step) {
+                if (rsp->nsnap == rsp->snapcap)
+                    rsp->snapcap *= 2, rsp->snapt = sph_realloc(rsp->snapt, sizeof(double) * (size_t)rsp->snapcap, "the snapshot list");
+                snprintf(path, sizeof path, "%s/snapshots/particles_%06d.vtp", dir, rsp->nsnap);
                 if (write_vtp(s, path) == 0) {
-                    rs.snapt[rs.nsnap++] = s->t;
-                    if (write_pvd(dir, rs.snapt, rs.nsnap) != 0) {
+                    rsp->snapt[rsp->nsnap++] = s->t;
+                    if (write_pvd(dir, rsp->snapt, rsp->nsnap) != 0) {
                         snprintf(path, sizeof path, "%s/series.pvd", dir);
                         io_fail(s, path, errno), io_failed = 1, status = "failed";
                     }
@@ -588,23 +584,24 @@ int sim_run(const char *scene_path, const RunOptions *opt)
     const double cpu = cpu_prev + (double)(clock() - cpu0) / CLOCKS_PER_SEC;
     /* with --checkpoint-steps the final state is checkpointed too (a test compares it with a resumed run) */
     if (opt->checkpoint_steps > 0 && (!strcmp(status, "completed") || !strcmp(status, "steady"))) {
-        rs.wall = wall, rs.cpu = cpu;
-        if (checkpoint_write(dir, s, &rs, scene_hash, path, (int)sizeof path) != 0) {
+        rsp->wall = wall, rsp->cpu = cpu;
+        if (checkpoint_write(dir, s, rsp, scene_hash, path, (int)sizeof path) != 0) {
             io_fail(s, path, errno);
             status = "failed";
         }
     }
+    *pfp = NULL;
     if (fclose(pf) != 0 && !io_failed) { /* every row was flushed: this only reports a late error */
         io_fail(s, csvpath, errno);
         status = "failed";
     }
-    SteadyResult st = rs.st;
+    SteadyResult st = rsp->st;
     if (st.settled) { /* the settled value over [t_settled - W, t_end] */
-        steady_check(rs.ser.t, rs.ser.y, rs.ser.n, sc->steady_window, sc->steady_tol, sc->steady_tmin, &st);
+        steady_check(rsp->ser.t, rsp->ser.y, rsp->ser.n, sc->steady_window, sc->steady_tol, sc->steady_tmin, &st);
     }
     char spath[SPH_MAX_PATH + 64];
     int rc = strcmp(status, "failed") == 0 ? 1 : (strcmp(status, "interrupted") == 0 ? SPH_EXIT_INTERRUPTED : 0);
-    if (write_summary(dir, s, status, &st, steady_idx >= 0 ? sc->steady_probe : "", wall, cpu, &rs, sig, spath,
+    if (write_summary(dir, s, status, &st, steady_idx >= 0 ? sc->steady_probe : "", wall, cpu, rsp, sig, spath,
                       sizeof spath) != 0) {
         fprintf(stderr, "sph: %s: cannot write (%s): the run ends without a summary\n", spath, strerror(errno));
         rc = 1;
@@ -617,10 +614,26 @@ int sim_run(const char *scene_path, const RunOptions *opt)
            status, s->t, s->step, s->dt_min, s->dt_max, wall, cpu, wall > 0 ? s->particle_steps / wall : 0.0, s->threads,
            s->n_injected, s->n_removed, s->n_lost);
     if (st.settled) logmsg(s, "sph: steady at t = %g s, %s = %.4f m\n", st.t_settled, sc->steady_probe, st.mean);
-    if (s->log && fclose(s->log) != 0 && rc == 0) {
+    FILE *lg = s->log;
+    s->log = NULL;
+    if (lg && fclose(lg) != 0 && rc == 0) {
         fprintf(stderr, "sph: %s: cannot write (%s)\n", logpath, strerror(errno));
         rc = 1;
     }
+    return rc;
+}
+
+int sim_run(const char *scene_path, const RunOptions *opt)
+{
+    static Sim sim;
+    Sim *s = &sim;
+    memset(s, 0, sizeof *s);
+    RunState rs;
+    memset(&rs, 0, sizeof rs);
+    FILE *pf = NULL;
+    const int rc = run(scene_path, opt, s, &rs, &pf);
+    if (pf) fclose(pf);
+    if (s->log) fclose(s->log);
     free(rs.snapt), free(rs.ser.t), free(rs.ser.y);
     sim_free(s);
     return rc;
