@@ -73,8 +73,9 @@ test-asan: build/asan/sph $(ASAN_TESTS) .venv/.installed  ## C tests, a short we
 	rm -rf build/asan/weir-run
 	$(ASAN_ENV) SPH_CORE=build/asan/sph $(PY) -m sph weir --case A2 --dx 0.08 --t-end 0.3 --fixed --threads 1 \
 	  --quiet -o build/asan/weir-run
-	@echo "== fuzz slice of scene.json under build/asan/sph"
-	$(ASAN_ENV) SPH_FUZZ_CORE=build/asan/sph $(PY) -m pytest -q -p no:cacheprovider tests/test_fuzz_core.py
+	@echo "== fuzz slice of scene.json, refusals, signals, full disks and restart under build/asan/sph"
+	$(ASAN_ENV) SPH_FUZZ_CORE=build/asan/sph SPH_TEST_CORE=build/asan/sph $(PY) -m pytest -q -p no:cacheprovider \
+	  tests/test_fuzz_core.py tests/test_core_robustness.py
 
 fuzz-core: build/sph .venv/.installed  ## the full fuzz run of the core's scene.json (>= 5,000 cases; pytest -m fuzz)
 	$(PY) -m pytest -q -m fuzz tests/test_fuzz_core.py

@@ -30,7 +30,7 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SPH = ROOT / "build" / "sph"
+SPH = Path(os.environ.get("SPH_TEST_CORE", ROOT / "build" / "sph")).resolve()  # make test-asan: build/asan/sph
 NAMED = r"^scene\.json: [^:\n]+: .+\(got .*\)$"
 
 

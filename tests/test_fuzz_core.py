@@ -1,7 +1,8 @@
 """Fuzzing the SPH core's reader of the resolved scene (build/sph RUN/scene.json).
 
 Hostile scene.json files are derived from real resolved scenes (`python -m sph resolve` of sph/scenes/*.toml
-at a coarse dx): structure-aware mutations (a value replaced by a hostile one of any type, numbers scaled by
+at a coarse dx): structure-aware mutations (a quarter of them mild: other valid schemes, numbers scaled by 0.5..2; the
+others hostile: a value replaced by a hostile one of any type, numbers scaled by
 powers of ten, keys dropped or added, lists emptied, duplicated or blown up to thousands of vertices, names
 with separators, quotes, control characters or too many characters, coordinates far away) and byte-level
 mutations of the JSON text (flips, insertions, deletions, truncation, NUL and non-UTF-8 bytes, 400-digit
@@ -33,7 +34,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SPH = Path(os.environ.get("SPH_FUZZ_CORE", ROOT / "build" / "sph"))
+SPH = Path(os.environ.get("SPH_FUZZ_CORE", ROOT / "build" / "sph")).resolve()  # the cases run in their own cwd
 ASAN = "asan" in SPH.parts or "asan" in SPH.name
 TIMEOUT = 120.0 if ASAN else 30.0  # [s] a case past this is a hang (accepted cases run 5 steps)
 AS_CAP = 4 << 30  # [bytes] address-space cap of each case (plain build)
@@ -202,8 +203,27 @@ def _mutate_bytes(rng: random.Random, text: bytes) -> bytes:
     return bytes(b)
 
 
+SCHEMES = {"kernel": ["cubic_spline", "wendland_c2"], "viscosity": ["artificial", "laminar"],
+           "boundary": ["repulsive", "dynamic"], "density": ["continuity", "delta"],
+           "integrator": ["rk2", "symplectic"]}
+
+
+def _mild(rng: random.Random, sc: dict) -> dict:
+    """a plausible scene: other valid schemes, numbers scaled by 0.5..2 (the runs of the core get fuzzed)"""
+    num = sc["numerics"]
+    for k, names in SCHEMES.items():
+        if rng.random() < 0.5:
+            num[k] = rng.choice(names)
+    paths = [p for p in _paths(sc) if p and isinstance(_get(sc, p), float)]
+    for p in rng.sample(paths, min(len(paths), rng.choice([1, 2, 5]))):
+        _set(sc, p, _get(sc, p) * rng.uniform(0.5, 2.0))
+    return sc
+
+
 def make_case(rng: random.Random, seeds: list[dict]) -> bytes:
     sc = copy.deepcopy(rng.choice(seeds))
+    if rng.random() < 0.25:
+        return json.dumps(_mild(rng, sc)).encode()
     for _ in range(rng.choice([1, 1, 1, 2, 3])):
         sc = _mutate_tree(rng, sc) if isinstance(sc, (dict, list)) and sc else sc
     try:
