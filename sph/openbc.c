@@ -6,13 +6,31 @@
  *          is only the initial level), so the buffer continues the pressure of the water it feeds: with a
  *          fixed level the buffer's pressure falls behind a rising reservoir and sucks fluid back through
  *          the inlet.
+ *          follow_level (vertical inlets): only the buffer rows whose centre lies below the tracked level
+ *          minus dx/2 feed the domain, all at the speed q / (feeding rows x dx), so the inflow covers the
+ *          water column beside the inlet with one uniform velocity whatever the level (a fixed segment
+ *          either leaves the layer above its top unfed or sprays into air above a low level); a row above
+ *          it that reaches the segment is moved back by nlayers dx instead of entering. The mass flux is
+ *          exactly rho0 q: each feeding row brings a particle of mass rho0 dx^2 every dx / speed.
  * outflow: fluid particles inside an outlet box are removed (n_removed).
  * domain : fluid particles outside `domain` are removed and counted as lost (n_lost). */
 #include <math.h>
 
 #include "sph.h"
 
-/* Track the level beside each inlet and refresh its buffer densities (hydrostatic, depth >= 0). */
+void openbc_follow_level(Sim *s, Inlet *in)
+{
+    const double dx = s->sc.dx, y0 = fmin(in->p0[1], in->p1[1]), y1 = fmax(in->p0[1], in->p1[1]);
+    const double hr = (y1 - y0) / in->nrows; /* row height */
+    int na = (int)floor((fmin(in->level, y1 + 0.5 * dx) - 0.5 * dx - y0) / hr + 0.5);
+    na = na < 1 ? 1 : (na > in->nrows ? in->nrows : na);
+    in->nactive = na;
+    in->y_active = y0 + na * hr;
+    in->speed = in->q / (na * dx);
+}
+
+/* Track the level beside each inlet and refresh its buffer densities (hydrostatic, depth >= 0) and, for
+ * follow_level inlets, the feeding rows and the speed of every buffer particle. */
 static void inlet_track_level(Sim *s)
 {
     Scene *sc = &s->sc;
@@ -21,12 +39,15 @@ static void inlet_track_level(Sim *s)
         const double xm = 0.5 * (in->p0[0] + in->p1[0]) + 3.0 * sc->dx * in->normal[0];
         const double level = probe_surface(s, xm);
         if (isfinite(level) && fabs(in->normal[1]) < 1e-12) in->level = level; /* vertical inlets only */
+        if (in->follow_level) openbc_follow_level(s, in);
     }
     Particles *P = &s->P;
     for (int i = 0; i < P->n; i++) {
         if (P->kind[i] != KIND_BUFFER) continue;
-        const double depth = sc->inlets[P->inlet[i]].level - P->y[i];
+        const Inlet *in = &sc->inlets[P->inlet[i]];
+        const double depth = in->level - P->y[i];
         P->rho[i] = hydrostatic_density(s, depth > 0.0 ? depth : 0.0);
+        if (in->follow_level) P->vx[i] = in->speed * in->normal[0], P->vy[i] = in->speed * in->normal[1];
     }
 }
 
@@ -42,7 +63,10 @@ void openbc_apply(Sim *s)
         if (k == KIND_BUFFER) {
             const Inlet *in = &sc->inlets[P->inlet[i]];
             const double d = (P->x[i] - in->p0[0]) * in->normal[0] + (P->y[i] - in->p0[1]) * in->normal[1];
-            if (d >= 0.0) {
+            if (d >= 0.0 && in->follow_level && P->y[i] > in->y_active) {
+                const double back = in->nlayers * sc->dx; /* a row above the water: back to the end */
+                P->x[i] -= back * in->normal[0], P->y[i] -= back * in->normal[1];
+            } else if (d >= 0.0) {
                 const double back = in->nlayers * sc->dx;
                 const double nx = P->x[i] - back * in->normal[0], ny = P->y[i] - back * in->normal[1];
                 const double vx = P->vx[i], vy = P->vy[i];

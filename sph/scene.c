@@ -342,6 +342,7 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
         sc->density = (DensityKind)choice(&c, nm, "density", "numerics.density", DENSITY_NAMES, "continuity");
         sc->delta = num(&c, nm, "delta", "numerics.delta", 0.0, 1.0, 0, 0.1);
         sc->wall_contact = num(&c, nm, "wall_contact", "numerics.wall_contact", 0.0, 0.5, 0, 0.0);
+        sc->volume_relax = num(&c, nm, "volume_relax", "numerics.volume_relax", 0.0, 1e6, 0, 0.0);
         sc->integrator = (IntegratorKind)choice(&c, nm, "integrator", "numerics.integrator", INTEGRATOR_NAMES, "rk2");
         sc->smoothing = (SmoothingKind)choice(&c, nm, "smoothing_length", "numerics.smoothing_length",
                                               SMOOTHING_NAMES, "constant");
@@ -438,6 +439,12 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
             snprintf(p, sizeof p, "inlets[%d].free_surface", i);
             in->free_surface = num(&c, e, "free_surface", p, -1e6, 1e6, 1, 0.0);
             in->level = in->free_surface;
+            const cJSON *fo = cJSON_GetObjectItemCaseSensitive(e, "follow_level");
+            snprintf(p, sizeof p, "inlets[%d].follow_level", i);
+            if (fo && !cJSON_IsBool(fo)) fail(&c, p, "must be true or false", fo);
+            in->follow_level = fo ? cJSON_IsTrue(fo) : 0;
+            if (in->follow_level && fabs(in->normal[1]) > 1e-12)
+                fail(&c, p, "needs a vertical inlet segment (a horizontal normal)", fo);
             if (c.bad) break;
             double L = hypot(in->p1[0] - in->p0[0], in->p1[1] - in->p0[1]);
             double nn = hypot(in->normal[0], in->normal[1]);

@@ -37,11 +37,11 @@ PRESETS: dict[str, dict[str, Any]] = {
     # the paper (Sect. 3.2): cubic B-spline (Eq. 12), artificial viscosity (Eqs. 13-14), repulsive fixed
     # particles (Monaghan 1994), continuity density (Eq. 9), explicit Runge-Kutta.
     "paper": {"kernel": "cubic_spline", "viscosity": "artificial", "alpha": 0.1, "beta": 0.0,
-              "boundary": "repulsive", "density": "continuity", "integrator": "rk2", "wall_contact": 0.0},
+              "boundary": "repulsive", "density": "continuity", "integrator": "rk2", "wall_contact": 0.0, "volume_relax": 0.0},
     # what the paper's conclusion asks for: Wendland C2 kernel, laminar viscosity, dynamic boundary
     # particles (Crespo et al. 2007), delta-SPH density diffusion (Molteni & Colagrossi 2009).
     "improved": {"kernel": "wendland_c2", "viscosity": "laminar", "alpha": 0.0, "beta": 0.0,
-                 "boundary": "dynamic", "density": "delta", "integrator": "rk2", "wall_contact": 0.25},
+                 "boundary": "dynamic", "density": "delta", "integrator": "rk2", "wall_contact": 0.25, "volume_relax": 0.0},
 }
 
 _REQUIRED = object()  # schema default: the key must be given
@@ -143,6 +143,9 @@ SCHEMA: tuple[Key, ...] = (
     Key("numerics.wall_contact", "float", "-", _P,
         "range of the short-range contact force of the wall polylines, in dx (0: off; sph/README.md)",
         lo=0.0, hi=0.5),
+    Key("numerics.volume_relax", "float", "s", _P,
+        "relaxation time of the volume correction of the continuity density towards the particle number "
+        "density (0: off; sph/README.md)", lo=0.0, hi=1e6),
     Key("numerics.integrator", "str", "", _P, "time integrator", allowed=INTEGRATORS),
     Key("numerics.smoothing_length", "str", "", "constant", "smoothing length in space and time",
         allowed=SMOOTHING_LENGTHS),
@@ -180,6 +183,9 @@ SCHEMA: tuple[Key, ...] = (
     Key("inlets[].p1", "vec2", "m", _REQUIRED, "segment end"),
     Key("inlets[].normal", "vec2", "-", _AUTO, "unit normal into the domain (default: left of p0 -> p1)"),
     Key("inlets[].q", "float", "m^2/s", _REQUIRED, "flux per unit width", lo=0, lo_open=True),
+    Key("inlets[].follow_level", "bool", "", False,
+        "a vertical inlet feeds only the water column below the level tracked beside it, at one uniform "
+        "speed q / (feeding height) (sph/SCENE.md)"),
     Key("inlets[].free_surface", "float", "m", _AUTO,
         "level of the hydrostatic density of injected particles (default: the higher end)"),
     Key("outlets", "tables", "", [], "fluid particles entering the box are removed"),
@@ -204,6 +210,9 @@ SCHEMA: tuple[Key, ...] = (
         allowed=("table", "weir_equations")),
     Key("weir.domain", "str", "", "trim", "full: the paper's domain; trim: the trimmed one (sph/WEIR.md)",
         allowed=("full", "trim")),
+    Key("weir.inflow_follows_level", "bool", "", False,
+        "the inflow feeds the whole water column beside the inlet (inlets[].follow_level): one uniform approach "
+        "velocity over the depth from any start (sph/WEIR.md)"),
     Key("weir.inflow_top", "float", "m", 0.0,
         "top of the inflow segment (elevation above the crest); a wall closes the upstream end above it"),
     Key("weir.inflow_level", "float", "m", _AUTO,
@@ -227,7 +236,7 @@ SCHEMA: tuple[Key, ...] = (
     Key("weir.measured", "pairs", "[m^3/s, m]", [], "measured heads [[Q, h], ...] (Sect. 4, Table 2)"),
 )
 _BY_KEY = {k.key: k for k in SCHEMA}
-_SCHEME_KEYS = ("kernel", "viscosity", "alpha", "beta", "boundary", "density", "integrator", "wall_contact")
+_SCHEME_KEYS = ("kernel", "viscosity", "alpha", "beta", "boundary", "density", "integrator", "wall_contact", "volume_relax")
 
 
 def help_keys() -> str:
@@ -574,7 +583,8 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
             ln = math.hypot(*n)
             inlets.append({"name": inl.get("name") or f"inlet{i}", "p0": p0, "p1": p1,
                            "normal": [n[0] / ln, n[1] / ln], "q": inl["q"],
-                           "free_surface": inl.get("free_surface", max(p0[1], p1[1]))})
+                           "free_surface": inl.get("free_surface", max(p0[1], p1[1])),
+                           "follow_level": bool(inl.get("follow_level", False))})
         outlets = [{"name": o.get("name") or f"outlet{i}", "box": o["box"]}
                    for i, o in enumerate(s.get("outlets", []))]
         probes = [{"name": p["name"], "x": p["x"]} for p in s.get("probes", [])]
@@ -588,7 +598,7 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
     out["physics"] = {k: phys[k] for k in ("rho0", "gravity", "gamma", "c0", "c0_vmax", "nu")}
     out["numerics"] = {k: num[k] for k in ("preset", "dx", "h_over_dx", "cfl", "kernel", "viscosity", "alpha",
                                            "beta", "boundary", "density", "delta", "wall_contact",
-                                           "integrator", "smoothing_length")}
+                                           "volume_relax", "integrator", "smoothing_length")}
     out["checks"] = {k: s["checks"][k] for k in ("energy_gain", "mach", "density_error")}
     r = s["run"]
     out["run"] = {"t_end": r["t_end"], "snapshot_interval": r["snapshot_interval"],

@@ -156,6 +156,7 @@ int sim_setup(Sim *s, char *err, int errlen)
     s->D = s->gnorm * s->Hmax;                   /* Monaghan (1994): D ~ g H_max [m^2/s^2] */
     if (s->D <= 0) s->D = 0.01 * s->c0 * s->c0;  /* no gravity: scale with c0^2 */
     s->r0 = 0.5 * dx;                            /* repulsive walls: spacing and cut-off dx/2 */
+    s->lattice_sum = volume_lattice_sum(s);      /* volume.c */
 
     /* no wall may run through a fluid region: the lattice would fill both sides of it and overlap its
      * particles. Each wall is sampled every dx/4; a sample inside a region and more than dx/2 from the
@@ -224,6 +225,8 @@ int sim_setup(Sim *s, char *err, int errlen)
         int ns = sph_icount(floor(L / dx + 0.5));
         if (ns < 1) ns = 1;
         in->nlayers = (int)ceil(2.0 * s->h / dx) + 1;
+        in->nrows = ns;
+        if (in->follow_level) openbc_follow_level(s, in); /* the feeding rows and their speed at t = 0 */
         for (int l = 0; l < in->nlayers; l++)
             for (int q = 0; q < ns; q++) {
                 double t = (q + 0.5) / ns;

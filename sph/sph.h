@@ -40,8 +40,11 @@ typedef struct {
     double q;            /* flux per unit width [m^2/s] */
     double free_surface; /* [m] initial level for the hydrostatic density of the buffer */
     double level;        /* [m] current level beside the inlet (tracked each step, openbc.c) */
-    double speed;        /* q / |p1 - p0| [m/s] */
+    double speed;        /* q / |p1 - p0| [m/s]; with follow_level q / (active rows x dx) */
     int nlayers;         /* buffer layers behind the segment */
+    int follow_level;    /* 1: only the buffer rows below the tracked level feed the domain (openbc.c) */
+    int nrows, nactive;  /* buffer rows across the segment, rows feeding now */
+    double y_active;     /* [m] top of the feeding rows (follow_level) */
 } Inlet;
 
 typedef struct {
@@ -74,6 +77,7 @@ typedef struct {
     DensityKind density;
     double delta;      /* delta-SPH coefficient [-] */
     double wall_contact; /* range of the wall-contact force / dx [-] (boundary_contact.h); 0 = off */
+    double volume_relax; /* relaxation time of the volume correction of the density [s] (volume.c); 0 = off */
     IntegratorKind integrator;
     SmoothingKind smoothing;
     /* health checks (health.c, SCENE.md "Health checks") */
@@ -157,6 +161,7 @@ typedef struct {
     double D;          /* Lennard-Jones strength g Hmax [m^2/s^2] */
     double r0;         /* Lennard-Jones cut-off = repulsive wall spacing [m] */
     double gnorm;      /* |g| [m/s^2] */
+    double lattice_sum; /* volume_lattice_sum: the kernel sum of an undisturbed lattice [-] */
     double t, dt, dt_min, dt_max;
     long step;
     int64_t next_id;
@@ -255,8 +260,13 @@ void walls_free(Sim *s);
 void contact_forces(Sim *s);        /* adds it to the fluid accelerations */
 double contact_energy(const Sim *s); /* its potential energy, sum m U(d) [J/m] */
 
+/* volume.c: periodic volume correction of the continuity density (numerics.volume_relax) */
+double volume_lattice_sum(const Sim *s); /* sum_j W_ij dx^2 on the initial lattice [-] */
+void volume_correct(Sim *s);             /* every few steps, after the step (sim_step) */
+
 /* openbc.c */
 void openbc_apply(Sim *s); /* inlet conversion/creation, outlet and domain removal */
+void openbc_follow_level(Sim *s, Inlet *in); /* follow_level: the rows below in->level feed, at q / (rows dx) */
 
 /* probe.c */
 double probe_surface(const Sim *s, double x);

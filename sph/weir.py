@@ -236,9 +236,14 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     if not (x_in < x_gauge < x_face):
         raise SceneError(scene_file, f"weir.{dom}.geo.x_gauge", "the gauge must lie in the reservoir", x_gauge)
 
-    fluid = [{"name": "reservoir",
-              "polygon": [[x_in, y_floor], [x_face, y_floor], [x_face, level], [x_in, level]],
-              "velocity": [0.0, 0.0], "free_surface": level}]
+    start = w.get("start", "table")
+    if start == "weir_equations":
+        level = weir_equation_head(q, prm["P"], g)
+        fluid = warm_start(x_in, y_floor, x_face, level, q, prm["P"], g, dx, y_top)
+    else:
+        fluid = [{"name": "reservoir",
+                  "polygon": [[x_in, y_floor], [x_face, y_floor], [x_face, level], [x_in, level]],
+                  "velocity": [0.0, 0.0], "free_surface": level}]
     # walls, the fluid on the left of each polyline. The floor and the plate form ONE polyline (no doubled
     # particle at the joins). Repulsive walls are one line of particles, so the 2 mm plate keeps both faces.
     # Layered (dynamic) walls put their layers to the right: the downstream face's layers would land in the
@@ -256,8 +261,13 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     # the inflow height is rounded to whole particle spacings: the core fills the segment with
     # round(height / dx) particles per layer moving at q / height, so the injected flux is exactly q
     top_in = round(y_floor + max(1, round((top_in - y_floor) / dx)) * dx, 12)
+    follow = bool(w.get("inflow_follows_level", False))
+    if follow:  # the core feeds the rows below the level it tracks; the buffer starts at the initial level's
+        top_in = min(top_in, round(y_floor + math.floor((y_top - y_floor) / dx + 1e-9) * dx, 12))
     inlets = [{"name": "inlet", "p0": [x_in, y_floor], "p1": [x_in, top_in],
-               "normal": [n[0] / ln, n[1] / ln], "q": q, "free_surface": max(w.get("inflow_level", level), top_in)}]
+               "normal": [n[0] / ln, n[1] / ln], "q": q,
+               "free_surface": w.get("inflow_level", level) if follow else max(w.get("inflow_level", level), top_in),
+               "follow_level": follow}]
     if top_in < y_top:  # the upstream end above the inflow segment is closed
         walls.append({"name": "inlet_cap", "polyline": [[x_in, y_top], [x_in, top_in]]})
     xs = [p[0] for p in outlet_line]
@@ -274,8 +284,64 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     if rule == "fall":
         # the still reservoir needs only c0 >= 10 sqrt(g H) for a hydrostatic compression g H / c0^2 <= 1 %
         c0 = 10.0 * max(v_fall, math.sqrt(g * (y_top - y_floor)))
-    info = {"case": case, "Q": Q, "q": q, "z": z, "level": level, "domain": dom, "c0_rule": rule,
+    info = {"case": case, "Q": Q, "q": q, "z": z, "level": level, "start": start, "domain": dom, "c0_rule": rule,
             "v_fall": v_fall, "params": prm, "geometry": str(geo_path), "y_down": y_down,
             "measured": measured_head(w, Q),
             "h_sph_paper": w.get("cases", {}).get(case, {}).get("h_sph_paper") if case else None}
     return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info)
+
+
+def weir_equation_head(q: float, P: float, g: float) -> float:
+    """The head [m] over a sharp crest of height P [m] at q [m^2/s]: the mean of the weir equations
+    (compare.reference: Rehbock, Kindsvater-Carter, SIA, which agree within about 1.5 %)."""
+    from compare.reference import WEIR_EQUATIONS  # noqa: PLC0415
+
+    return sum(e.head(q, P, 1.0) for e in WEIR_EQUATIONS) / len(WEIR_EQUATIONS)
+
+
+def warm_start(x_in: float, y_floor: float, x_face: float, h: float, q: float, P: float, g: float, dx: float,
+               y_top: float) -> list[dict]:
+    """Fluid regions near the steady state of a head h [m] (``weir.start = "weir_equations"``): the reservoir
+    at rest filled to h, its surface drawn down towards the crest along Eq. 1 (the upper nappe, x/h in
+    [-1, 0], joined linearly to h at x = -3h), and the nappe between Eq. 2 (lower) and Eq. 1 (upper) for
+    x/h in [0, 1.5] in strips 2 dx wide, each moving along the nappe's mid-line at the Bernoulli speed
+    sqrt(2 g (H - y)) of its mid-point, H = h + (q / (P + h))^2 / 2g the energy head above the crest."""
+    from compare.reference import LOWER_RANGE, lower_nappe, upper_nappe  # noqa: PLC0415
+
+    top: list[list[float]] = []
+    xa = max(x_in, x_face - 3.0 * h)
+    for x in _ticks(x_in, xa, 4.0 * dx)[:-1]:
+        top.append([x, h])
+    y1 = h * float(upper_nappe(-1.0))
+    for x in _ticks(xa, x_face - h, 2.0 * dx)[:-1]:
+        top.append([x, h + (y1 - h) * (x - xa) / ((x_face - h - xa) or 1.0)])
+    for x in _ticks(x_face - h, x_face, dx / 2.0):
+        top.append([x, min(h * float(upper_nappe((x - x_face) / h)), y_top - dx)])
+    poly = [[x_in, y_floor], [x_face, y_floor]] + top[::-1]
+    fluid = [{"name": "reservoir", "polygon": poly, "velocity": [0.0, 0.0], "free_surface": h}]
+    H = h + (q / (P + h)) ** 2 / (2.0 * g)  # [m] energy head above the crest
+    w = 2.0 * dx
+    x = x_face
+    k = 0
+    while x + w <= x_face + LOWER_RANGE[1] * h + 1e-12:
+        xs = _ticks(x, x + w, dx / 2.0)
+        lo = [h * float(lower_nappe((t - x_face) / h)) for t in xs]
+        up = [min(h * float(upper_nappe((t - x_face) / h)), y_top - dx) for t in xs]
+        xm = x + w / 2.0
+        ym = 0.5 * h * (float(lower_nappe((xm - x_face) / h)) + float(upper_nappe((xm - x_face) / h)))
+        # mid-line slope from the two curves at the strip's ends
+        dy = 0.5 * ((lo[-1] + up[-1]) - (lo[0] + up[0])) / w
+        speed = math.sqrt(max(2.0 * g * (H - ym), 0.0))
+        n = math.hypot(1.0, dy)
+        poly = [[t, y] for t, y in zip(xs, lo)] + [[t, y] for t, y in zip(xs[::-1], up[::-1])]
+        fluid.append({"name": f"nappe{k}", "polygon": poly, "velocity": [speed / n, speed * dy / n],
+                      "free_surface": min(lo) - 1.0})
+        x += w
+        k += 1
+    return fluid
+
+
+def _ticks(a: float, b: float, step: float) -> list[float]:
+    """a, ..., b at about `step` apart (both ends included)."""
+    n = max(1, math.ceil((b - a) / step - 1e-9))
+    return [a + (b - a) * i / n for i in range(n + 1)]

@@ -206,3 +206,42 @@ def test_blow_up_stops_with_status_failed(tmp_path: Path) -> None:
     assert f["kind"] == "mach" and "physics.c0" in f["hint"] and "initial" in f["hint"], f
     assert "FAILED" in (tmp_path / "log.txt").read_text()
     assert len(list(snapshots(tmp_path))) >= 1
+
+
+def test_an_inlet_that_follows_the_level_feeds_only_the_water_column_at_the_prescribed_flux(tmp_path: Path) -> None:
+    """A 1 m tall inlet segment beside a 0.3 m deep channel (inlets[].follow_level): only the buffer rows below
+    the tracked level feed the channel, all at q / (feeding rows x dx), so the injected volume is q t within
+    1 % and no particle enters above the water (none higher than the level plus a spacing)."""
+    dx, D, L, q = 0.02, 0.3, 2.0, 0.15
+    sc = scene(fluid=[[0, 0], [L, 0], [L, D], [0, D]], free_surface=D, walls=[[[0, 0], [L + 0.5, 0]]],
+               domain=[-0.5, -0.5, L + 0.6, 1.5], dx=dx, t_end=0.6,
+               inlets=[{"name": "in", "p0": [0.0, 0.0], "p1": [0.0, 1.0], "normal": [1.0, 0.0], "q": q,
+                        "free_surface": D, "follow_level": True}],
+               outlets=[{"name": "out", "box": [L + 0.2, -0.5, L + 0.6, 1.5]}])
+    sc["fluid"][0]["velocity"] = [q / D, 0.0]
+    r = run(tmp_path, sc)
+    assert r.returncode == 0, r.stderr
+    summ = json.loads((tmp_path / "summary.json").read_text())
+    injected = summ["particles"]["injected"] * dx * dx  # [m^2] at rho0
+    print(f"follow_level: injected {injected:.4f} m^2 in {summ['t']:.3f} s, expected {q * summ['t']:.4f}")
+    assert abs(injected / (q * summ["t"]) - 1) < 0.01
+    *_, (_, xy, arrays) = list(snapshots(tmp_path))
+    fluid = xy[arrays["kind"] == 0][:, :2]
+    near = fluid[fluid[:, 0] < 0.3]
+    assert near[:, 1].max() < D + 2 * dx  # nothing sprayed in above the water beside the inlet
+
+
+def test_a_fixed_inlet_segment_feeds_its_whole_height(tmp_path: Path) -> None:
+    """The same inlet without follow_level injects over the whole 1 m segment, above the water too: the rule
+    that follow_level replaces for an inflow taller than the water."""
+    dx, D, L, q = 0.02, 0.3, 2.0, 0.15
+    sc = scene(fluid=[[0, 0], [L, 0], [L, D], [0, D]], free_surface=D, walls=[[[0, 0], [L + 0.5, 0]]],
+               domain=[-0.5, -0.5, L + 0.6, 1.5], dx=dx, t_end=0.3,
+               inlets=[{"name": "in", "p0": [0.0, 0.0], "p1": [0.0, 1.0], "normal": [1.0, 0.0], "q": q,
+                        "free_surface": D}],
+               outlets=[{"name": "out", "box": [L + 0.2, -0.5, L + 0.6, 1.5]}])
+    r = run(tmp_path, sc)
+    assert r.returncode == 0, r.stderr
+    *_, (_, xy, arrays) = list(snapshots(tmp_path))
+    fluid = xy[arrays["kind"] == 0][:, :2]
+    assert fluid[fluid[:, 0] < 0.3][:, 1].max() > 0.8
