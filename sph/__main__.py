@@ -241,7 +241,21 @@ def weir_report(run: Path, res: dict, sc: dict, Q: float, case: str) -> dict:
         "status": summ.get("status"), "wall_s": summ.get("wall_time_s"),
         "particles": summ.get("particles", {}), "n_fluid_end": p["n_fluid"][-1],
         "c0": summ.get("physics", {}).get("c0", res["physics"]["c0"]),
+        "P": _model_P(res), "band": _weir_band(Q, _model_P(res)),
     }
+
+
+def _model_P(res: dict) -> float:
+    """The model's weir height [m]: the crest (y = 0) above the lowest wall point, the reservoir floor."""
+    return -min(pt[1] for wl in res["walls"] for pt in wl["polyline"])
+
+
+def _weir_band(Q: float, P: float) -> tuple[float, float]:
+    """(lowest, highest) head [m] of the weir equations (compare.reference) at Q over a weir of height P."""
+    from compare.reference import WEIR_EQUATIONS  # noqa: PLC0415
+
+    hs = [e.head(Q, P) for e in WEIR_EQUATIONS]
+    return min(hs), max(hs)
 
 
 def format_report(r: dict) -> str:
@@ -260,6 +274,11 @@ def format_report(r: dict) -> str:
         h = r["head_tail"]
         lines.append(f"head 1.5 m upstream: NOT SETTLED; mean of the last window {h:.4f} m" if h is not None
                      else "head 1.5 m upstream: no value (dry probe)")
+    if h is not None and r.get("band"):
+        lo, hi = r["band"]
+        off = (h - lo) / lo if h < lo else ((h - hi) / hi if h > hi else 0.0)
+        lines.append(f"weir equations at the model's P = {r['P']:g} m (Rehbock, Kindsvater-Carter, SIA): "
+                     f"{lo:.4f}-{hi:.4f} m ({100 * off:+.1f} % from the band)")
     if h is not None and r["measured"] is not None:
         lines.append(f"measured head for Q = {_fmt(r['Q'])} m^3/s: {r['measured']:.3f} m "
                      f"({100 * (h - r['measured']) / r['measured']:+.1f} %)")

@@ -39,9 +39,12 @@ PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"kernel": "cubic_spline", "viscosity": "artificial", "alpha": 0.1, "beta": 0.0,
               "boundary": "repulsive", "density": "continuity", "integrator": "rk2", "wall_contact": 0.0, "volume_relax": 0.0},
     # what the paper's conclusion asks for: Wendland C2 kernel, laminar viscosity, dynamic boundary
-    # particles (Crespo et al. 2007), delta-SPH density diffusion (Molteni & Colagrossi 2009).
+    # particles (Crespo et al. 2007) held at short range by the wall-contact force, delta-SPH density
+    # diffusion (Molteni & Colagrossi 2009), and the symplectic integrator (one force evaluation per step:
+    # half the cost of RK2; the weir's head is the same within its noise, docs/validation.md).
     "improved": {"kernel": "wendland_c2", "viscosity": "laminar", "alpha": 0.0, "beta": 0.0,
-                 "boundary": "dynamic", "density": "delta", "integrator": "rk2", "wall_contact": 0.25, "volume_relax": 0.0},
+                 "boundary": "dynamic", "density": "delta", "integrator": "symplectic", "wall_contact": 0.25,
+                 "volume_relax": 0.0},
 }
 
 _REQUIRED = object()  # schema default: the key must be given

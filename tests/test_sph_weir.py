@@ -1,6 +1,9 @@
-"""The CI regression of the SPH weir: `make run-sph`'s default run, the paper's A2 (156 l/s, z = 3.0 m) on the
-trimmed weir at dx = 0.04 m with the scene's preset, must settle within 3 % of the measured 0.565 m head, keep
-its particle books balanced and leak no particle into a wall."""
+"""The CI regression of the SPH weir at a high and a low discharge: `make run-sph`'s default run, the paper's A2
+(156 l/s, z = 3.0 m), and B1 (89 l/s, z = 2.8 m), on the trimmed weir at dx = 0.04 m with the scene's preset.
+Each must settle near the weir equations evaluated at the model's own weir height P (Rehbock,
+Kindsvater-Carter, SIA: compare.reference), keep its particle books balanced, lose nothing and leak no
+particle into a wall. The measured heads are not the yardstick at 89 l/s: they sit 4-6 % above every weir
+equation there (compare/README.md)."""
 from __future__ import annotations
 
 import json
@@ -12,44 +15,56 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from compare.reference import WEIR_EQUATIONS
 from compare.settle import settle
 from sph.__main__ import read_probes
 
 REPO = Path(__file__).resolve().parent.parent
 SCENE = REPO / "sph" / "scenes" / "weir.toml"
 CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))
-H_MEASURED = 0.565  # [m] at 156 l/s, 1.5 m upstream (Lodomez et al. 2014, Sect. 4)
-DX = 0.04           # [m] coarse: about 2.5 minutes on one thread (one thread: two spinning OpenMP threads crawl on a busy machine)
-Z_START = 3.0       # [m] initial depth above the reservoir floor: Table 1's A2
+DX = 0.04  # [m] coarse: a few minutes on one thread (one thread: two spinning OpenMP threads crawl on a busy machine)
+P_TRIM = 2.0  # [m] the trimmed domain's weir height (sph/scenes/weir.toml [weir.trim])
+# case -> (Q [m^3/s], the largest distance of the settled head from the weir-equation band at P_TRIM allowed
+# at dx = 0.04 m [-]: 2 %, the coarse resolution's share of the model error)
+CASES = {"A2": (0.156, 0.02), "B1": (0.089, 0.02)}
 
 
-@pytest.fixture(scope="module")
-def weir_run(tmp_path_factory):
+def band(Q: float, P: float = P_TRIM) -> tuple[float, float]:
+    """(lowest, highest) head of the weir equations at discharge Q over a weir of height P."""
+    hs = [e.head(Q, P) for e in WEIR_EQUATIONS]
+    return min(hs), max(hs)
+
+
+@pytest.fixture(scope="module", params=sorted(CASES))
+def weir_run(request, tmp_path_factory):
     if not CORE.is_file():
         pytest.skip("the SPH core is not built (make build/sph)")
-    run = tmp_path_factory.mktemp("sph_weir") / "run"
-    r = subprocess.run([sys.executable, "-m", "sph", "weir", "--Q", "0.156", "--z", str(Z_START), "--dx", str(DX),
-                        "--domain", "trim",
+    case = request.param
+    run = tmp_path_factory.mktemp(f"sph_weir_{case}") / "run"
+    r = subprocess.run([sys.executable, "-m", "sph", "weir", "--case", case, "--dx", str(DX), "--domain", "trim",
                         "--threads", "1", "--quiet", "-o", str(run)], cwd=REPO, capture_output=True, text=True,
                        env={**os.environ, "SPH_CORE": str(CORE)})
     assert r.returncode == 0, r.stderr + r.stdout
-    return run, r.stdout
+    return run, r.stdout, case
 
 
-def test_head_settles_near_the_measured_head(weir_run):
-    run, out = weir_run
+def test_head_settles_near_the_weir_equations(weir_run):
+    run, out, case = weir_run
+    Q, shortfall = CASES[case]
     res = json.loads((run / "scene.json").read_text())
     st = res["run"]["steady"]
     p = read_probes(run / "probes.csv")
     s = settle(np.array(p["t"]), np.array(p["head"]), st["window"], st["tol"], st["t_min"])
     assert s.settled, out
-    assert s.mean == pytest.approx(H_MEASURED, rel=0.03), out
+    lo, hi = band(Q)
+    assert lo * (1.0 - shortfall) <= s.mean <= hi * (1.0 + shortfall), (case, s.mean, lo, hi, out)
     summ = json.loads((run / "summary.json").read_text())
     assert summ["status"] == "steady"
+    assert summ["particles"]["crossed_wall"] == 0
 
 
 def test_particle_books_balance(weir_run):
-    run, _ = weir_run
+    run, _, _ = weir_run
     p = read_probes(run / "probes.csv")
     n, inj, rem, lost = (np.array(p[k]) for k in ("n_fluid", "n_injected", "n_removed", "n_lost"))
     assert np.array_equal(n - n[0], (inj - inj[0]) - (rem - rem[0]) - (lost - lost[0]))
@@ -65,7 +80,7 @@ def test_particle_books_balance(weir_run):
 def test_nothing_is_lost(weir_run):
     """Once the start-up spill over the crest is over (t > 1 s) nothing leaves but through the outlet (a lost
     particle went through a wall or out of the domain); during it at most 0.1 % of the particles."""
-    run, _ = weir_run
+    run, _, _ = weir_run
     p = read_probes(run / "probes.csv")
     t, lost = np.array(p["t"]), np.array(p["n_lost"])
     assert lost[-1] == lost[t <= 1.0][-1]
@@ -75,7 +90,7 @@ def test_nothing_is_lost(weir_run):
 def test_no_particle_inside_a_wall(weir_run):
     import pyvista as pv
 
-    run, _ = weir_run
+    run, _, _ = weir_run
     res = json.loads((run / "scene.json").read_text())
     snaps = sorted((run / "snapshots").glob("particles_*.vtp"))
     assert snaps

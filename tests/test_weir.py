@@ -47,10 +47,15 @@ def test_full_domain_scene_is_built_from_the_groups():
     assert wall["polyline"][0][0] < -L and wall["polyline"][0][1] == -P  # under the inflow buffer
     assert wall["polyline"][1:] == [[0.0, -P], [0.0, 0.0], [t, 0.0], [t, -P]]  # paper preset: both faces
     (inl,) = r["inlets"]
-    assert inl["p0"] == [-L, -P] and inl["p1"] == [-L, 0.0] and inl["normal"] == [1.0, 0.0]
+    # the inflow spans the domain's height in whole spacings and feeds the water column below the level
+    dx = r["numerics"]["dx"]
+    top = inl["p1"][1]
+    assert inl["p0"] == [-L, -P] and inl["p1"][0] == -L and inl["normal"] == [1.0, 0.0]
+    assert g.params["y_top"] - dx < top <= g.params["y_top"] and (top + P) / dx == pytest.approx(round((top + P) / dx))
+    assert inl["follow_level"] is True and inl["free_surface"] == pytest.approx(3.0 - P)  # the initial level
     assert inl["q"] == pytest.approx(0.156 / g.params["width"])  # A2: q = Q / 0.2 m
-    (cap,) = [w for w in r["walls"] if w["name"] == "inlet_cap"]
-    assert cap["polyline"] == [[-L, g.params["y_top"]], [-L, 0.0]]  # closes the upstream end above the inflow
+    caps = [w for w in r["walls"] if w["name"] == "inlet_cap"]
+    assert all(c["polyline"] == [[-L, g.params["y_top"]], [-L, top]] for c in caps)  # what the segment leaves
     (out,) = r["outlets"]
     x_down = S.load(SCENE)["weir"]["full"]["geo"]["x_down"]  # the scene widens the full domain for the jet
     assert out["box"][0] == t and out["box"][2] == x_down and out["box"][3] == -P
