@@ -5,6 +5,7 @@ Q        ?=           # discharge [m^3/s] over the 0.2 m flume (2D runs carry q 
 Z        ?=           # initial water depth above the reservoir floor [m]; empty: from CASE
 DX       ?= 0.04      # SPH particle spacing [m] (the paper: 0.01)
 DOMAIN   ?= trim      # SPH domain: full (the paper's) or trim (see README, "Model only what the scene requires")
+START    ?=           # SPH start: table (the reservoir at rest at depth Z) or weir_equations (warm); empty: the scene's
 CELL     ?= 0.04      # OpenFOAM base cell size [m]
 NP       ?= 1         # OpenFOAM MPI ranks (>1: decomposePar + mpirun + reconstructPar)
 THREADS  ?= 2         # OpenMP threads for the SPH core
@@ -32,7 +33,7 @@ ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=86 UBSAN_OPTIO
 
 help:  ## list the targets
 	@awk 'BEGIN{FS=":.*## "} /^[a-z][a-z-]*:.*## /{printf "  make %-10s %s\n", $$1, $$2}' $(MAKEFILE_LIST)
-	@echo "Variables: CASE Q[m^3/s] Z[m] DX[m] DOMAIN CELL[m] NP THREADS T_END[s] RUN OUT (see the top of Makefile)"
+	@echo "Variables: CASE Q[m^3/s] Z[m] DX[m] DOMAIN START CELL[m] NP THREADS T_END[s] RUN OUT (see the top of Makefile)"
 
 .venv/.installed: pyproject.toml scripts/setup.sh
 	scripts/setup.sh
@@ -82,7 +83,8 @@ fuzz-core: build/sph .venv/.installed  ## the full fuzz run of the core's scene.
 
 run-sph: build/sph .venv/.installed  ## SPH weir run (default: A2, coarse, trimmed domain, until the head settles)
 	$(PY) -m sph weir --case $(CASE) $(if $(strip $(Q)),--Q $(Q)) $(if $(strip $(Z)),--z $(Z)) --dx $(DX) \
-	  --domain $(DOMAIN) --threads $(THREADS) $(if $(strip $(T_END)),--t-end $(T_END)) $(if $(strip $(RUN)),-o $(RUN))
+	  --domain $(DOMAIN) --threads $(THREADS) $(if $(strip $(START)),--start $(START)) \
+	  $(if $(strip $(T_END)),--t-end $(T_END)) $(if $(strip $(RUN)),-o $(RUN))
 
 run-foam: .venv/.installed  ## OpenFOAM interFoam weir run (default: A2, coarse)
 	$(PY) -m foam_cases --case $(CASE) $(if $(strip $(Q)),--Q $(Q)) $(if $(strip $(Z)),--z $(Z)) --cell $(CELL) \
@@ -97,7 +99,7 @@ sweep: build/sph .venv/.installed  ## speed-accuracy ladder of both solvers, and
 	$(PY) -m compare sweep --threads $(THREADS) -o reports/sweep
 
 weir-runs: build/sph .venv/.installed  ## SPH weir runs for the validation page: Table 1 + 56/133/200 l/s at DX (a list) into runs/sph/
-	$(PY) -m compare weir-runs --dx $(DX) --domain $(DOMAIN) --threads $(THREADS)
+	$(PY) -m compare weir-runs --dx $(DX) --domain $(DOMAIN) --threads $(THREADS) $(if $(strip $(START)),--start $(START))
 
 validation: .venv/.installed  ## docs/validation.md: every head of the runs in runs/, against the weir equations at the run's P
 	$(PY) -m compare validation

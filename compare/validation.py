@@ -208,15 +208,17 @@ def main_weir_runs(argv: list[str]) -> int:
     ap.add_argument("--dx", nargs="+", type=float, default=[0.04], metavar="m")
     ap.add_argument("--domain", default="trim", choices=("trim", "full"))
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--start", choices=("table", "weir_equations"), default=None, help="as python -m sph weir --start")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scene overrides")
     a = ap.parse_args(argv)
+    sfx = "-warm" if a.start == "weir_equations" else ""
     jobs = []
     for dx in a.dx:
         for c in a.cases:
-            jobs.append((f"{c}-dx{dx:g}-{a.domain}", ["--case", c, "--dx", repr(dx)]))
+            jobs.append((f"{c}-dx{dx:g}-{a.domain}{sfx}", ["--case", c, "--dx", repr(dx)]))
         for Q in a.Q:
             z = band(Q, WEIR_HEIGHT)[1] + WEIR_HEIGHT + 0.05  # [m] depth above the full reservoir's floor
-            jobs.append((f"Q{Q:g}-dx{dx:g}-{a.domain}", ["--Q", repr(Q), "--z", f"{z:.3f}", "--dx", repr(dx)]))
+            jobs.append((f"Q{Q:g}-dx{dx:g}-{a.domain}{sfx}", ["--Q", repr(Q), "--z", f"{z:.3f}", "--dx", repr(dx)]))
     failed = 0
     for name, args in jobs:
         run = REPO / "runs" / "sph" / name
@@ -225,7 +227,8 @@ def main_weir_runs(argv: list[str]) -> int:
             print(f"compare weir-runs: {name}: kept (finished)")
             continue
         cmd = [sys.executable, "-m", "sph", "weir", *args, "--domain", a.domain, "--threads", str(a.threads),
-               "--quiet", "-o", str(run)] + [x for s in a.set for x in ("--set", s)]
+               "--quiet", "-o", str(run)] + (["--start", a.start] if a.start else []) + \
+            [x for s in a.set for x in ("--set", s)]
         print("compare weir-runs: " + " ".join(cmd[2:]), flush=True)
         r = subprocess.run(cmd, cwd=REPO)
         failed += r.returncode != 0

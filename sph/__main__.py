@@ -24,6 +24,7 @@ from .scene import REPO, SceneError
 CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))  # the C core (make build/sph); SPH_CORE overrides
 SCENES = Path(__file__).resolve().parent / "scenes"
 WEIR_SCENE = SCENES / "weir.toml"
+WARM_T_MIN = 2.0  # [s] the steady rule's t_min after a warm start (the VOF's: its level starts near the head too)
 BENCH_SCENE = SCENES / "bench_dambreak.toml"
 
 
@@ -55,6 +56,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="initial depth above the paper's reservoir floor (overrides the case)")
     w.add_argument("--dx", type=float, default=None, metavar="m", help="particle spacing (default 0.04)")
     w.add_argument("--domain", choices=("full", "trim"), default=None, help="the paper's domain or the trimmed one")
+    w.add_argument("--start", choices=("table", "weir_equations"), default=None,
+                   help="table: the reservoir at rest at depth z (the scene's default); weir_equations: a warm start "
+                        "at the weir equations' head with the nappe of Eqs. 1-2 flowing, whose steady rule may "
+                        f"settle from t_min = {WARM_T_MIN:g} s (no filling to wait for; sph/WEIR.md)")
     w.add_argument("--t-end", type=float, default=None, metavar="s", help="simulated time (default 30 s)")
     g = w.add_mutually_exclusive_group()
     g.add_argument("--until-steady", dest="steady", action="store_true", default=True,
@@ -171,6 +176,10 @@ def _weir(a: argparse.Namespace) -> int:
         ov.append(f"numerics.dx={a.dx!r}")
     if a.domain is not None:
         ov.append(f'weir.domain="{a.domain}"')
+    if a.start is not None:
+        ov.append(f'weir.start="{a.start}"')
+        if a.start == "weir_equations":
+            ov.append(f"run.steady.t_min={WARM_T_MIN!r}")
     if a.t_end is not None:
         ov.append(f"run.t_end={a.t_end!r}")
     ov.append(f"run.until_steady={'true' if a.steady else 'false'}")
@@ -183,7 +192,7 @@ def _weir(a: argparse.Namespace) -> int:
     c = w.get("cases", {}).get(case, {})
     is_case = bool(case) and abs(c.get("Q", -1) - Q) < 1e-12 and abs(c.get("z", -1) - z) < 1e-12
     tag = case if is_case else f"Q{_fmt(Q)}-z{_fmt(z)}"
-    name = f"{tag}-dx{_fmt(sc['numerics']['dx'])}-{w['domain']}"
+    name = f"{tag}-dx{_fmt(sc['numerics']['dx'])}-{w['domain']}" + ("-warm" if w.get("start") == "weir_equations" else "")
     sc["name"] = name
     res = _scene.resolve(sc, a.scene)
     run = a.out if a.out is not None else REPO / "runs" / "sph" / name
