@@ -2,16 +2,25 @@
 
 Commands: ``run``, ``resolve``, ``weir`` (what ``make run-sph`` calls), ``bench`` (``make bench``),
 ``scene --help-keys`` (the schema). A bad scene prints one line ``FILE: KEY: what is wrong (got VALUE)`` and
-exits with status 2 before any directory is created.
+exits with status 2 before any directory is created. ``--check`` stops after the validation.
+
+Run directories: created fresh, or refused when they exist; ``--force`` replaces only a directory that is
+recognisably an earlier SPH run (nothing but the files the core and this front end write), ``--resume RUN``
+continues one from its checkpoint. SIGINT, SIGTERM and SIGHUP are passed on to the core (which writes its
+last state and a summary.json with status ``interrupted``); the run directory is kept, and the exit status
+is 128 + the signal number. The core runs in its own process group and dies with this process.
 """
 from __future__ import annotations
 
 import argparse
 import csv
+import ctypes
 import json
 import math
 import os
+import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -69,9 +78,9 @@ def main(argv: list[str] | None = None) -> int:
     b = sub.add_parser("bench", help="SPH throughput (make bench)",
                        description="Dam break (tank 4 m x 3 m, column 1 m x 2 m) at dx = 0.01 and 0.005 m for a fixed "
                                    "number of steps on 1 and 2 threads: particle-steps/s and the speed-up.")
-    b.add_argument("--steps", type=int, default=200, help="time steps per run (default %(default)s)")
+    b.add_argument("--steps", type=_steps, default=200, help="time steps per run (default %(default)s)")
     b.add_argument("--dx", type=float, nargs="+", default=[0.01, 0.005], metavar="m")
-    b.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    b.add_argument("--threads", type=_threads, nargs="+", default=[1, 2])
     b.add_argument("--preset", default=None, help="numerics preset (default: the scene's)")
 
     k = sub.add_parser("scene", help="the scene schema", description="Document the scene file keys.")
@@ -80,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     try:
         if a.cmd == "run":
-            return _run(a.scene, a.out, a.set, a.until_steady, a.threads, a.quiet)
+            return _run(a)
         if a.cmd == "resolve":
             res = _scene.resolve(_scene.load(a.scene, a.set), a.scene)
             a.out.parent.mkdir(parents=True, exist_ok=True)
@@ -96,7 +105,37 @@ def main(argv: list[str] | None = None) -> int:
     except SceneError as e:
         print(e, file=sys.stderr)
         return 2
+    except RunDirError as e:
+        print(f"sph: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:  # a write error: full disk, read-only file system, no permission
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"sph: {where}cannot write ({e.strerror or e})", file=sys.stderr)
+        return 1
     return 1  # pragma: no cover
+
+
+MAX_THREADS = 1024
+
+
+def _steps(v: str) -> int:
+    try:
+        n = int(v)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer (got {v!r})") from None
+    if not 1 <= n <= 10**9:
+        raise argparse.ArgumentTypeError(f"must be 1 to 1e9 (got {v})")
+    return n
+
+
+def _threads(v: str) -> int:
+    try:
+        n = int(v)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer (got {v!r})") from None
+    if not 1 <= n <= MAX_THREADS:
+        raise argparse.ArgumentTypeError(f"must be 1 to {MAX_THREADS} (got {v})")
+    return n
 
 
 def _common(p: argparse.ArgumentParser, steady: bool = True) -> None:
@@ -104,8 +143,79 @@ def _common(p: argparse.ArgumentParser, steady: bool = True) -> None:
                    help="override a scene key (dotted, e.g. numerics.dx=0.01); VALUE in TOML syntax")
     if steady:
         p.add_argument("--until-steady", action="store_true", help="stop when the steady rule is met")
-    p.add_argument("--threads", type=int, default=2, help="OpenMP threads (default %(default)s)")
+    p.add_argument("--threads", type=_threads, default=2, help="OpenMP threads (default %(default)s)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--force", action="store_true",
+                   help="replace RUN if it is an earlier SPH run (only then; anything else is refused)")
+    p.add_argument("--resume", type=Path, metavar="RUN", default=None,
+                   help="continue the interrupted run RUN from its checkpoint (build/sph RUN/scene.json --resume)")
+    p.add_argument("--check", action="store_true",
+                   help="validate and resolve the scene, check the run directory, then stop (nothing is written)")
+
+
+class RunDirError(Exception):
+    """A run directory that may not be written: it exists, or is not an SPH run, or has a bad name."""
+
+
+# what an SPH run directory holds: the front end's scene.json, the core's outputs and their temporary
+# names, its checkpoint, and compare sweep's marker
+RUN_FILES = frozenset({"scene.json", "summary.json", "probes.csv", "series.pvd", "log.txt", "sweep_rung.json"})
+_RUN_EXTRA = re.compile(r"(checkpoint[A-Za-z0-9_.-]*|(scene|summary|series|probes|sweep_rung)\.[a-z]+\.tmp)")
+_SNAPSHOT = re.compile(r"particles_\d+\.vtp(\.tmp)?")
+
+
+def is_sph_run(run: Path) -> bool:
+    """True if ``run`` is a directory that holds only what an SPH run writes, with its scene.json or the
+    core's summary.json (the marker)."""
+    try:
+        if not run.is_dir() or run.is_symlink():
+            return False
+        names = {p.name: p for p in run.iterdir()}
+    except OSError:
+        return False
+    for name, p in names.items():
+        if name == "snapshots":
+            if p.is_symlink() or not p.is_dir():
+                return False
+            try:
+                if not all(_SNAPSHOT.fullmatch(q.name) and q.is_file() and not q.is_symlink() for q in p.iterdir()):
+                    return False
+            except OSError:
+                return False
+        elif not ((name in RUN_FILES or _RUN_EXTRA.fullmatch(name)) and p.is_file() and not p.is_symlink()):
+            return False
+    for marker, fmt in (("scene.json", _scene.FORMAT), ("summary.json", "weirlab-sph")):
+        if marker in names:
+            try:
+                if str(json.loads(names[marker].read_text()).get("format", "")).startswith(fmt):
+                    return True
+            except (OSError, ValueError, AttributeError):
+                pass
+    return False
+
+
+def run_name_ok(name: str) -> bool:
+    """A run name: one path component, no separator, not . or .., not absolute."""
+    return bool(name) and _scene.NAME_RE.fullmatch(name) is not None and name not in (".", "..")
+
+
+def claim(run: Path, force: bool) -> str:
+    """Make ``run`` a fresh, empty run directory: create it, or (``force``) replace an earlier SPH run.
+    Returns what was done ("created" or "replaced"); RunDirError when the directory may not be used."""
+    if run.exists() or run.is_symlink():
+        if run.is_dir() and not run.is_symlink() and not any(run.iterdir()):
+            return "created"  # an empty directory: nothing to lose
+        if not force:
+            raise RunDirError(f"{run}: exists; give another -o, remove it, or --force to replace an earlier SPH "
+                              "run there")
+        if not is_sph_run(run):
+            raise RunDirError(f"{run}: exists and is not an SPH run directory (it holds other files); not "
+                              "replacing it")
+        shutil.rmtree(run)
+        run.mkdir()
+        return "replaced"
+    run.mkdir(parents=True)
+    return "created"
 
 
 def prepare(scene_path: Path, out: Path | None, overrides: list[str], until_steady: bool = False) -> tuple[dict, Path]:
@@ -114,40 +224,164 @@ def prepare(scene_path: Path, out: Path | None, overrides: list[str], until_stea
     res = _scene.resolve(sc, scene_path)
     if until_steady:
         res["run"]["until_steady"] = True
-    run = out if out is not None else REPO / "runs" / "sph" / res["name"]
-    return res, run
+    if out is None:
+        if not run_name_ok(res["name"]):  # pragma: no cover - the schema checks the name
+            raise SceneError(scene_path, "name", "not a run name", res["name"])
+        out = REPO / "runs" / "sph" / res["name"]
+    return res, out
+
+
+def _pdeathsig() -> None:  # pragma: no cover - runs in the child between fork and exec
+    """The core gets SIGTERM when this process dies (Linux prctl PR_SET_PDEATHSIG)."""
+    for sig in _FORWARD:  # the core handles them itself, even where this process was started ignoring them
+        signal.signal(sig, signal.SIG_DFL)
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() == 1:  # the parent died before the prctl
+        os._exit(1)
+
+
+_FORWARD = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def run_core(cmd: list[str], silent: bool = False, grace_s: float = 60.0) -> tuple[int, int | None]:
+    """Run the core in its own process group; SIGINT, SIGTERM and SIGHUP received meanwhile are passed on
+    to that group (a second one, or grace_s without an exit, sends SIGKILL). The group is killed when this
+    function leaves, whatever the reason. Returns (exit status, the signal received or None)."""
+    out = subprocess.DEVNULL if silent else None  # silent: the core's own lines go to RUN/log.txt only
+    got: list[int] = []
+    proc = subprocess.Popen(cmd, stdout=out, stderr=out, process_group=0, preexec_fn=_pdeathsig)
+
+    def forward(signum, _frame):
+        got.append(signum)
+        try:
+            os.killpg(proc.pid, signal.SIGKILL if len(got) > 1 else signum)
+        except ProcessLookupError:
+            pass
+
+    old = {sig: signal.signal(sig, forward) for sig in _FORWARD}
+    t_sig = None
+    try:
+        while True:
+            try:
+                rc = proc.wait(timeout=0.5)
+                break
+            except subprocess.TimeoutExpired:
+                if got and t_sig is None:
+                    t_sig = time.monotonic()
+                if t_sig is not None and time.monotonic() - t_sig > grace_s:
+                    os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h)
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)  # anything the core left in its group
+        except (ProcessLookupError, PermissionError):
+            pass
+        if proc.returncode is None:
+            proc.wait()
+    return rc, (got[0] if got else None)
 
 
 def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: list[str] | None = None,
-            scene_path: Path | str = "<scene>", silent: bool = False) -> int:
-    """Create RUN, write scene.json and run the core in it. Returns the core's exit status. A run directory
-    the core could not start in is removed again."""
+            scene_path: Path | str = "<scene>", silent: bool = False, force: bool = False,
+            resume: bool = False) -> int:
+    """Create RUN (fresh, or replacing an earlier SPH run with ``force``), write scene.json and run the core
+    in it; with ``resume`` continue the run in RUN instead. Returns the core's exit status (128 + the signal
+    number when interrupted). A directory this call created is removed again only when the core refused
+    the scene before writing anything else."""
     if not CORE.is_file():
         raise SceneError(scene_path, "-", "the SPH core is not built: run make build/sph", str(CORE))
-    if run.exists():
-        if not run.is_dir() or (any(run.iterdir()) and not ((run / "scene.json").exists()
-                                                             or (run / "summary.json").exists())):
-            raise SceneError(scene_path, "-o", "exists and is not a run directory; not overwriting", str(run))
-        shutil.rmtree(run)
-    run.mkdir(parents=True)
-    try:
-        _scene.write_json(res, run / "scene.json")
-        cmd = [str(CORE), str(run / "scene.json"), "--threads", str(threads)] + (["--quiet"] if quiet else [])
-        cmd += extra or []
-        out = subprocess.DEVNULL if silent else None  # silent: the core's own lines go to RUN/log.txt only
-        rc = subprocess.run(cmd, stdout=out, stderr=out).returncode
-    except BaseException:
-        shutil.rmtree(run, ignore_errors=True)
-        raise
-    if rc != 0 and not (run / "summary.json").exists() and not (run / "probes.csv").exists():
-        shutil.rmtree(run, ignore_errors=True)  # the core did not start: leave nothing half-written
+    if resume:
+        _check_resume(run, res)
+        did = "resumed"
+    else:
+        did = claim(run, force)
+        if did == "replaced" and not silent:
+            print(f"sph: replacing the earlier SPH run in {run} (--force)", file=sys.stderr)
+        try:
+            _scene.write_json(res, run / "scene.json")
+        except OSError:
+            if did == "created" and not any(p for p in run.iterdir()):
+                run.rmdir()
+            raise
+    cmd = [str(CORE), str(run / "scene.json"), "--threads", str(threads)] + (["--quiet"] if quiet else [])
+    cmd += (["--resume"] if resume else []) + (extra or [])
+    rc, sig = run_core(cmd, silent)
+    if sig is not None:
+        print(f"sph: {signal.Signals(sig).name} received: stopped the core (exit {rc}); the run is kept in "
+              f"{run}", file=sys.stderr)
+        return 128 + sig
+    if rc < 0:
+        print(f"sph: the core was killed by {_signame(-rc)}; what it wrote is kept in {run}", file=sys.stderr)
+        return 128 - rc
+    if rc == 2 and not resume and set(p.name for p in run.iterdir()) <= {"scene.json", "log.txt"}:
+        shutil.rmtree(run, ignore_errors=True)  # the core refused the scene: leave nothing half-written
     return rc
 
 
-def _run(scene_path: Path, out: Path | None, overrides: list[str], until_steady: bool, threads: int,
-         quiet: bool) -> int:
-    res, run = prepare(scene_path, out, overrides, until_steady)
-    return execute(res, run, threads, quiet, scene_path=scene_path)
+def _signame(n: int) -> str:
+    try:
+        return signal.Signals(n).name
+    except ValueError:
+        return f"signal {n}"
+
+
+def _first_difference(a, b, key: str = "") -> str | None:
+    """The first key at which two JSON values differ, or None."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in list(a) + [k for k in b if k not in a]:
+            d = _first_difference(a.get(k), b.get(k), f"{key}.{k}" if key else k)
+            if d is not None:
+                return d
+        return None
+    if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        for i, (x, y) in enumerate(zip(a, b)):
+            d = _first_difference(x, y, f"{key}[{i}]")
+            if d is not None:
+                return d
+        return None
+    return None if a == b else (key or "-")
+
+
+def _check_resume(run: Path, res: dict) -> None:
+    """--resume RUN: an SPH run whose scene.json is the scene given (the run continues as it started)."""
+    if not is_sph_run(run) or not (run / "scene.json").is_file():
+        raise RunDirError(f"{run}: --resume: not an SPH run directory with a scene.json")
+    try:
+        old = json.loads((run / "scene.json").read_text())
+    except (OSError, ValueError) as e:
+        raise RunDirError(f"{run / 'scene.json'}: --resume: unreadable ({e})") from None
+    new = json.loads(json.dumps(res))
+    for d in (old, new):
+        d.pop("source", None)
+    diff = _first_difference(old, new)
+    if diff is not None:
+        raise RunDirError(f"{run}: --resume: the scene differs from the run's scene.json at {diff}; a resumed "
+                          "run continues the scene it started with")
+
+
+def _run(a: argparse.Namespace) -> int:
+    res, run = prepare(a.scene, a.out, a.set, a.until_steady)
+    run = a.resume if a.resume is not None else run
+    if a.check:
+        _check_only(run, a.force, a.resume is not None, res)
+        return 0
+    return execute(res, run, a.threads, a.quiet, scene_path=a.scene, force=a.force, resume=a.resume is not None)
+
+
+def _check_only(run: Path, force: bool, resume: bool, res: dict) -> None:
+    """--check: the run directory would be accepted (nothing is created)."""
+    if resume:
+        _check_resume(run, res)
+    elif (run.exists() or run.is_symlink()) and not (run.is_dir() and not any(run.iterdir())):
+        if not force:
+            raise RunDirError(f"{run}: exists; give another -o, remove it, or --force to replace an earlier SPH run")
+        if not is_sph_run(run):
+            raise RunDirError(f"{run}: exists and is not an SPH run directory; not replacing it")
+    print(f"sph: scene valid; would {'resume' if resume else 'write'} {run}")
 
 
 # ----------------------------------------------------------------------------------------------- weir
@@ -172,6 +406,8 @@ def _weir(a: argparse.Namespace) -> int:
     ov.append(f"run.until_steady={'true' if a.steady else 'false'}")
     ov += a.set
     sc = _scene.load(a.scene, ov)
+    if "weir" not in sc:
+        raise SceneError(a.scene, "weir", "missing table [weir]: not a weir scene")
     w = sc["weir"]
     from .weir import resolve_case  # noqa: PLC0415
 
@@ -183,9 +419,16 @@ def _weir(a: argparse.Namespace) -> int:
     sc["name"] = name
     res = _scene.resolve(sc, a.scene)
     run = a.out if a.out is not None else REPO / "runs" / "sph" / name
+    if a.resume is not None:
+        run = a.resume
+    if a.check:
+        _check_only(run, a.force, a.resume is not None, res)
+        return 0
     t0 = time.time()
-    rc = execute(res, run, a.threads, a.quiet, scene_path=a.scene)
+    rc = execute(res, run, a.threads, a.quiet, scene_path=a.scene, force=a.force, resume=a.resume is not None)
     wall = time.time() - t0
+    if rc > 128:
+        return rc
     if not (run / "probes.csv").exists():
         print(f"sph weir: the core failed (exit {rc}); see {run}/log.txt", file=sys.stderr)
         return rc or 1

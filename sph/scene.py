@@ -15,6 +15,9 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
+import resource
+import stat
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +25,16 @@ from typing import Any
 
 FORMAT = "weirlab-sph-scene/1"
 MAX_PROBES = 16  # the core's limit (SPH_MAX_PROBES)
+MAX_NAME = 63  # longest name the core keeps (SPH_MAX_NAME - 1)
+MAX_SCENE_BYTES = 16 * 2**20  # a scene file is text of a few kB: refuse anything larger than 16 MiB
+MAX_VERTICES = 4096  # per wall polyline or fluid polygon
+COORD_MAX = 1.0e5  # [m] |coordinate| limit of every point, level and station
+MAX_PROBE_ROWS = 10_000_000  # t_end / probe_interval: rows of probes.csv
+MAX_SNAPSHOTS = 100_000  # t_end / snapshot_interval: files in snapshots/
+BYTES_PER_PARTICLE = 600  # the core's particle arrays (two copies: state + sort scratch) with growth room
+BYTES_PER_CELL = 8  # the core's cell list (start + count per cell)
+MAX_PARTICLES = 2**31 - 1  # the core indexes particles with int
+NAME_RE = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+=-]*")  # run, region, wall, inlet, outlet and probe names
 REPO = Path(__file__).resolve().parent.parent  # repository root: relative geometry paths start here
 
 # Scheme names the C core implements (sph/SCENE.md); the scene may use only these.
@@ -59,13 +72,48 @@ class SceneError(Exception):
         super().__init__(text)
 
 
-def _show(v: Any) -> str:
-    if isinstance(v, str):
-        return repr(v)
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    s = json.dumps(v) if isinstance(v, (list, dict, int, float)) else repr(v)
-    return s if len(s) <= 120 else s[:117] + "..."
+def _show(v: Any, limit: int = 120) -> str:
+    """A value as the message shows it: TOML-like, cut to ``limit`` characters (any depth, any size)."""
+    parts: list[str] = []
+    n = 0
+
+    def put(t: str) -> bool:
+        nonlocal n
+        parts.append(t)
+        n += len(t)
+        return n <= limit
+
+    def go(x: Any, depth: int) -> bool:
+        if depth > 40:
+            return put("...")
+        if isinstance(x, bool):
+            return put("true" if x else "false")
+        if isinstance(x, int):
+            t = str(x) if x.bit_length() < 400 else f"<integer of {len(hex(x)) - 2} hex digits>"
+            return put(t)
+        if isinstance(x, float):
+            return put(json.dumps(x) if math.isfinite(x) else ("nan" if x != x else ("inf" if x > 0 else "-inf")))
+        if isinstance(x, str):
+            return put(repr(x[:limit + 1]))
+        if isinstance(x, list):
+            if not put("["):
+                return False
+            for i, e in enumerate(x):
+                if (i and not put(", ")) or not go(e, depth + 1):
+                    return False
+            return put("]")
+        if isinstance(x, dict):
+            if not put("{"):
+                return False
+            for i, (k, e) in enumerate(x.items()):
+                if (i and not put(", ")) or not put(f"{k} = ") or not go(e, depth + 1):
+                    return False
+            return put("}")
+        return put(repr(x)[:limit + 1])
+
+    go(v, 0)
+    s = "".join(parts)
+    return s if len(s) <= limit else s[:limit - 3] + "..."
 
 
 @dataclass(frozen=True)
@@ -112,22 +160,22 @@ SCHEMA: tuple[Key, ...] = (
         "[xmin, ymin, xmax, ymax]: fluid particles leaving it are removed and counted as lost "
         "(default: the bounding box of the geometry plus 4 smoothing lengths)"),
     Key("physics", "table", "", {}, "physical constants"),
-    Key("physics.rho0", "float", "kg/m^3", 1000.0, "reference density (Eq. 7)", lo=0, lo_open=True),
-    Key("physics.gravity", "vec2", "m/s^2", [0.0, -9.81], "body force per unit mass"),
+    Key("physics.rho0", "float", "kg/m^3", 1000.0, "reference density (Eq. 7)", lo=1e-3, hi=1e6),
+    Key("physics.gravity", "vec2", "m/s^2", [0.0, -9.81], "body force per unit mass", lo=-1e4, hi=1e4),
     Key("physics.gamma", "float", "-", 7.0, "Tait exponent (Eq. 7)", lo=1.0, hi=20.0),
     Key("physics.c0", "float", "m/s", 0.0,
         "speed of sound (Eq. 8); 0 = automatic: 10 max(c0_vmax, sqrt(2 g H)), H the deepest fluid column",
         lo=0.0, hi=1.0e5),
     Key("physics.c0_vmax", "float", "m/s", 0.0, "expected max |v| for the automatic c0; 0 = sqrt(2 g H)",
-        lo=0.0),
-    Key("physics.nu", "float", "m^2/s", 1.0e-6, "kinematic viscosity (laminar viscosity only)", lo=0.0),
+        lo=0.0, hi=1e4),
+    Key("physics.nu", "float", "m^2/s", 1.0e-6, "kinematic viscosity (laminar viscosity only)", lo=0.0, hi=1e3),
     Key("numerics", "table", "", _REQUIRED, "discretisation and scheme choices"),
     Key("numerics.preset", "str", "", "paper", "named set of the scheme choices below",
         allowed=tuple(PRESETS)),
-    Key("numerics.dx", "float", "m", _REQUIRED, "initial particle spacing", lo=0, lo_open=True),
+    Key("numerics.dx", "float", "m", _REQUIRED, "initial particle spacing", lo=1e-5, hi=10.0),
     Key("numerics.h_over_dx", "float", "-", 1.3, "smoothing length / dx", lo=0.8, hi=3.0),
-    Key("numerics.cfl", "float", "-", 0.2, "Courant number of the time step (Monaghan 1992)", lo=0,
-        lo_open=True, hi=1.0),
+    Key("numerics.cfl", "float", "-", 0.2, "Courant number of the time step (Monaghan 1992)", lo=1e-3,
+        hi=1.0),
     Key("numerics.kernel", "str", "", _P, "smoothing kernel (cubic_spline: Eq. 12 with the 1/6 factor)",
         allowed=KERNELS),
     Key("numerics.viscosity", "str", "", _P, "artificial (Eqs. 13-14) or laminar (Morris et al. 1997)",
@@ -139,7 +187,7 @@ SCHEMA: tuple[Key, ...] = (
         allowed=BOUNDARIES),
     Key("numerics.density", "str", "", _P, "continuity (Eq. 9) or delta (delta-SPH diffusion)",
         allowed=DENSITIES),
-    Key("numerics.delta", "float", "-", 0.1, "delta-SPH coefficient", lo=0.0),
+    Key("numerics.delta", "float", "-", 0.1, "delta-SPH coefficient", lo=0.0, hi=1.0),
     Key("numerics.integrator", "str", "", _P, "time integrator", allowed=INTEGRATORS),
     Key("numerics.smoothing_length", "str", "", "constant", "smoothing length in space and time",
         allowed=SMOOTHING_LENGTHS),
@@ -152,22 +200,22 @@ SCHEMA: tuple[Key, ...] = (
     Key("checks.density_error", "float", "-", 0.2, "warn (once) when max |rho/rho0 - 1| exceeds this",
         lo=1e-6, hi=1e3),
     Key("run", "table", "", _REQUIRED, "run length and outputs"),
-    Key("run.t_end", "float", "s", _REQUIRED, "simulated time", lo=0, lo_open=True),
-    Key("run.snapshot_interval", "float", "s", 0.1, "VTP snapshot interval", lo=0, lo_open=True),
-    Key("run.probe_interval", "float", "s", 0.01, "probes.csv row interval", lo=0, lo_open=True),
+    Key("run.t_end", "float", "s", _REQUIRED, "simulated time", lo=0, lo_open=True, hi=1e6),
+    Key("run.snapshot_interval", "float", "s", 0.1, "VTP snapshot interval", lo=1e-6, hi=1e6),
+    Key("run.probe_interval", "float", "s", 0.01, "probes.csv row interval", lo=1e-7, hi=1e6),
     Key("run.until_steady", "bool", "", False, "stop when the steady rule (compare.settle) is met"),
     Key("run.steady", "table", "", {}, "steady rule: means over [t-2W, t-W] and [t-W, t] differ < tol"),
     Key("run.steady.probe", "str", "", _AUTO, "probe the rule watches (default: the first probe)"),
-    Key("run.steady.window", "float", "s", 2.0, "window W", lo=0, lo_open=True),
-    Key("run.steady.tol", "float", "m", 0.003, "tolerance", lo=0, lo_open=True),
-    Key("run.steady.t_min", "float", "s", 0.0, "earliest settling time", lo=0.0),
+    Key("run.steady.window", "float", "s", 2.0, "window W", lo=1e-6, hi=1e6),
+    Key("run.steady.tol", "float", "m", 0.003, "tolerance", lo=1e-12, hi=1e3),
+    Key("run.steady.t_min", "float", "s", 0.0, "earliest settling time", lo=0.0, hi=1e6),
     Key("fluid", "tables", "", [], "fluid regions (filled with a square lattice of spacing dx)"),
     Key("fluid[].name", "str", "", _AUTO, "region name"),
     Key("fluid[].box", "box", "m", None, "[xmin, ymin, xmax, ymax] (give box or polygon)"),
     Key("fluid[].polygon", "polygon", "m", None, "[[x, y], ...] simple polygon (give box or polygon)"),
     Key("fluid[].velocity", "vec2", "m/s", [0.0, 0.0], "initial velocity"),
     Key("fluid[].free_surface", "float", "m", _AUTO,
-        "level of the hydrostatic initial density (default: top of the region)"),
+        "level of the hydrostatic initial density (default: top of the region)", lo=-COORD_MAX, hi=COORD_MAX),
     Key("walls", "tables", "", [], "fixed boundaries; the fluid lies to the LEFT of the polyline direction"),
     Key("walls[].name", "str", "", _AUTO, "wall name"),
     Key("walls[].polyline", "polyline", "m", _REQUIRED, "[[x, y], ...] that does not cross itself"),
@@ -176,46 +224,49 @@ SCHEMA: tuple[Key, ...] = (
     Key("inlets[].p0", "vec2", "m", _REQUIRED, "segment start"),
     Key("inlets[].p1", "vec2", "m", _REQUIRED, "segment end"),
     Key("inlets[].normal", "vec2", "-", _AUTO, "unit normal into the domain (default: left of p0 -> p1)"),
-    Key("inlets[].q", "float", "m^2/s", _REQUIRED, "flux per unit width", lo=0, lo_open=True),
+    Key("inlets[].q", "float", "m^2/s", _REQUIRED, "flux per unit width", lo=0, lo_open=True, hi=1e4),
     Key("inlets[].free_surface", "float", "m", _AUTO,
-        "level of the hydrostatic density of injected particles (default: the higher end)"),
+        "level of the hydrostatic density of injected particles (default: the higher end)", lo=-COORD_MAX,
+        hi=COORD_MAX),
     Key("outlets", "tables", "", [], "fluid particles entering the box are removed"),
     Key("outlets[].name", "str", "", _AUTO, "outlet name"),
     Key("outlets[].box", "box", "m", _REQUIRED, "[xmin, ymin, xmax, ymax]"),
     Key("probes", "tables", "", [], "free-surface elevation stations, one probes.csv column each"),
     Key("probes[].name", "str", "", _REQUIRED, "column name (unique)"),
-    Key("probes[].x", "float", "m", _REQUIRED, "station"),
+    Key("probes[].x", "float", "m", _REQUIRED, "station", lo=-COORD_MAX, hi=COORD_MAX),
     # weir scenes (sph/weir.py): the geometry comes from meshes/weir.geo through gmsh
     Key("weir", "table", "", None, "sharp-crested weir scene built from a gmsh .geo (sph/WEIR.md)"),
     Key("weir.geometry", "str", "", _REQUIRED, "the .geo file (relative to the repository root)"),
     Key("weir.case", "str", "", "", "Table 1 case name from weir.cases (sets Q and z)"),
     Key("weir.Q", "float", "m^3/s", _AUTO, "discharge over the flume width (2D: q = Q / width)",
-        lo=0, lo_open=True),
+        lo=0, lo_open=True, hi=1e3),
     Key("weir.z", "float", "m", _AUTO,
         "initial water depth above the floor of the full (paper) reservoir; the initial level above the "
         "crest is z - P (P of the full domain) and stays the same in the trimmed domain", lo=0,
-        lo_open=True),
+        lo_open=True, hi=1e3),
     Key("weir.domain", "str", "", "trim", "full: the paper's domain; trim: the trimmed one (sph/WEIR.md)",
         allowed=("full", "trim")),
     Key("weir.inflow_top", "float", "m", 0.0,
-        "top of the inflow segment (elevation above the crest); a wall closes the upstream end above it"),
+        "top of the inflow segment (elevation above the crest); a wall closes the upstream end above it",
+        lo=-1e3, hi=1e3),
     Key("weir.inflow_level", "float", "m", _AUTO,
         "level above the crest for the hydrostatic density of the injected particles (default: the initial "
-        "level z - P; the core keeps it fixed, sph/WEIR.md)"),
+        "level z - P; the core keeps it fixed, sph/WEIR.md)", lo=-1e3, hi=1e3),
     Key("weir.full", "table", "", {}, "the full domain"),
     Key("weir.full.geo", "table", "", {}, "gmsh -setnumber overrides of the .geo parameters"),
-    Key("weir.full.geo.*", "float", "m", None, "a .geo parameter (P, L_res, t_plate, x_down, y_down, ...)"),
+    Key("weir.full.geo.*", "float", "m", None, "a .geo parameter (P, L_res, t_plate, x_down, y_down, ...)",
+        lo=-1e3, hi=1e3),
     Key("weir.full.c0_rule", "str", "", "paper", "speed of sound: paper = the automatic rule; fall = "
         "10 max(sqrt(2 g (y_top - y_down)), sqrt(g H)) (sph/WEIR.md)", allowed=("paper", "fall")),
     Key("weir.trim", "table", "", {}, "the trimmed domain"),
     Key("weir.trim.geo", "table", "", {}, "gmsh -setnumber overrides of the .geo parameters"),
-    Key("weir.trim.geo.*", "float", "m", None, "a .geo parameter"),
+    Key("weir.trim.geo.*", "float", "m", None, "a .geo parameter", lo=-1e3, hi=1e3),
     Key("weir.trim.c0_rule", "str", "", "fall", "as weir.full.c0_rule", allowed=("paper", "fall")),
     Key("weir.cases", "table", "", {}, "named cases (the paper's Table 1)"),
     Key("weir.cases.*", "table", "", None, "one case"),
-    Key("weir.cases.*.Q", "float", "m^3/s", _REQUIRED, "discharge", lo=0, lo_open=True),
+    Key("weir.cases.*.Q", "float", "m^3/s", _REQUIRED, "discharge", lo=0, lo_open=True, hi=1e3),
     Key("weir.cases.*.z", "float", "m", _REQUIRED, "initial depth above the reservoir floor", lo=0,
-        lo_open=True),
+        lo_open=True, hi=1e3),
     Key("weir.cases.*.h_sph_paper", "float", "m", None, "the paper's SPH head (Sect. 4, Table 2)"),
     Key("weir.measured", "pairs", "[m^3/s, m]", [], "measured heads [[Q, h], ...] (Sect. 4, Table 2)"),
 )
@@ -244,18 +295,41 @@ def load(path: str | os.PathLike, overrides: list[str] | None = None) -> dict:
 
     Returns the validated scene with defaults filled in; raises :class:`SceneError`."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise SceneError(path, "-", f"cannot read the scene file: {e.strerror}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise SceneError(path, "-", f"not valid TOML: {e}") from None
+    data = _parse(path, read_text(path))
     for ov in overrides or []:
         _apply_override(path, data, ov)
     scene = validate(data, path)
     return scene
+
+
+def read_text(path: Path) -> str:
+    """The scene file's text: a regular file of UTF-8 text of at most MAX_SCENE_BYTES, else SceneError."""
+    try:
+        with open(path, "rb") as f:
+            st = os.fstat(f.fileno())
+            if not stat.S_ISREG(st.st_mode):
+                raise SceneError(path, "-", "not a regular file (a scene is a TOML text file)")
+            raw = f.read(MAX_SCENE_BYTES + 1)
+    except OSError as e:
+        raise SceneError(path, "-", f"cannot read the scene file: {e.strerror or e}") from None
+    if len(raw) > MAX_SCENE_BYTES:
+        raise SceneError(path, "-", f"larger than {MAX_SCENE_BYTES // 2**20} MiB: not a scene file")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = raw[:e.start].count(b"\n") + 1
+        raise SceneError(path, "-", f"not UTF-8 text: byte 0x{raw[e.start]:02x} at line {line}") from None
+
+
+def _parse(path: Path, text: str, what: str = "not valid TOML") -> dict:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise SceneError(path, "-", f"{what}: {e}") from None
+    except RecursionError:
+        raise SceneError(path, "-", f"{what}: arrays or tables nested too deeply") from None
+    except ValueError as e:  # e.g. an integer of thousands of digits
+        raise SceneError(path, "-", f"{what}: {e}") from None
 
 
 def _apply_override(path: Path, data: dict, ov: str) -> None:
@@ -263,9 +337,11 @@ def _apply_override(path: Path, data: dict, ov: str) -> None:
         raise SceneError(path, "--set", "expected KEY=VALUE", ov)
     key, raw = ov.split("=", 1)
     key = key.strip()
+    if not key or any(not p for p in key.split(".")):
+        raise SceneError(path, "--set", "expected KEY=VALUE with a dotted KEY", ov)
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
+    except (tomllib.TOMLDecodeError, RecursionError, ValueError):
         value = raw
     parts = key.split(".")
     node: Any = data
@@ -335,21 +411,29 @@ def _num(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def _finite(path: Path, key: str, v: Any) -> None:
-    if not math.isfinite(v):
+def _finite(path: Path, key: str, v: Any, bound: float | None = None) -> float:
+    """v as a finite float (|v| <= bound if given), else SceneError."""
+    try:
+        f = float(v)
+    except OverflowError:
+        raise SceneError(path, key, "must be a finite number (too large)", v) from None
+    if not math.isfinite(f):
         raise SceneError(path, key, "must be a finite number", v)
+    if bound is not None and abs(f) > bound:
+        raise SceneError(path, key, f"must lie within +-{bound:g}", v)
+    return f
 
 
 def _point_list(path: Path, key: str, v: Any, n_min: int, what: str) -> list[list[float]]:
     if not isinstance(v, list) or len(v) < n_min:
         raise SceneError(path, key, f"expected {what}: a list of at least {n_min} [x, y] points", v)
+    if len(v) > MAX_VERTICES:
+        raise SceneError(path, key, f"at most {MAX_VERTICES} points", f"{len(v)} points")
     pts = []
     for p in v:
         if not (isinstance(p, list) and len(p) == 2 and all(_num(c) for c in p)):
             raise SceneError(path, key, f"expected {what}: every point a pair [x, y] of numbers", v)
-        for c in p:
-            _finite(path, key, c)
-        pts.append([float(p[0]), float(p[1])])
+        pts.append([_finite(path, key, p[0], COORD_MAX), _finite(path, key, p[1], COORD_MAX)])
     return pts
 
 
@@ -369,11 +453,11 @@ def _check_value(path: Path, k: Key, key: str, v: Any) -> Any:
     if t == "float":
         if not _num(v):
             raise SceneError(path, key, f"expected a number [{k.unit}]", v)
-        _finite(path, key, v)
-        v = float(v)
+        v = _finite(path, key, v)
     elif t == "int":
         if not isinstance(v, int) or isinstance(v, bool):
             raise SceneError(path, key, "expected an integer", v)
+        _finite(path, key, v)
     elif t == "bool":
         if not isinstance(v, bool):
             raise SceneError(path, key, "expected true or false", v)
@@ -382,21 +466,23 @@ def _check_value(path: Path, k: Key, key: str, v: Any) -> Any:
             raise SceneError(path, key, "expected a string", v)
         if k.allowed and v not in k.allowed:
             raise SceneError(path, key, "unknown name; allowed: " + ", ".join(k.allowed), v)
+        if k.key == "name" or k.key.endswith("[].name") or k.key == "run.steady.probe":
+            _check_name(path, key, v, allow_empty=k.key == "run.steady.probe")
         return v
     elif t == "vec2":
         if not (isinstance(v, list) and len(v) == 2 and all(_num(c) for c in v)):
             raise SceneError(path, key, f"expected a pair [x, y] of numbers [{k.unit}]", v)
-        for c in v:
-            _finite(path, key, c)
-        return [float(c) for c in v]
+        out = [_finite(path, key, c, COORD_MAX) for c in v]
+        if k.lo is not None and not all(k.lo <= c <= k.hi for c in out):
+            raise SceneError(path, key, f"each component must be {k.range_text()} [{k.unit}]", v)
+        return out
     elif t == "box":
         if not (isinstance(v, list) and len(v) == 4 and all(_num(c) for c in v)):
             raise SceneError(path, key, "expected [xmin, ymin, xmax, ymax] [m]", v)
-        for c in v:
-            _finite(path, key, c)
-        if not (v[0] < v[2] and v[1] < v[3]):
+        b = [_finite(path, key, c, COORD_MAX) for c in v]
+        if not (b[0] < b[2] and b[1] < b[3]):
             raise SceneError(path, key, "empty box: need xmin < xmax and ymin < ymax", v)
-        return [float(c) for c in v]
+        return b
     elif t == "polygon":
         pts = _point_list(path, key, v, 3, "a polygon")
         if pts[0] == pts[-1]:
@@ -464,19 +550,66 @@ def _len2(a, b) -> float:
 
 
 def _self_crossing(p: list[list[float]], closed: bool) -> str:
-    """'' if the polyline/polygon is simple, else which segments meet."""
+    """'' if the polyline/polygon is simple, else which segments meet (the first pair i < j).
+
+    Adjacent segments are tested one by one (a fold back); all other pairs in blocks with numpy, after a
+    bounding-box filter: a few ms for the 4,096 vertices allowed."""
+    import numpy as np  # noqa: PLC0415
+
     segs = list(zip(p, p[1:])) + ([(p[-1], p[0])] if closed else [])
     n = len(segs)
-    for i in range(n):
-        for j in range(i + 1, n):
-            adjacent = j == i + 1 or (closed and i == 0 and j == n - 1)
-            a, b = segs[i]
-            c, d = segs[j]
-            if closed and i == 0 and j == n - 1:
-                a, b, c, d = c, d, a, b  # segs[n-1] ends where segs[0] starts
-            if _seg_hit(a, b, c, d, adjacent):
-                return f"segment {i} and segment {j}"
-    return ""
+    first: tuple[int, int] | None = None
+    for i in range(n - 1):  # adjacent pairs: (i, i+1), and (0, n-1) of a closed polygon
+        if _seg_hit(segs[i][0], segs[i][1], segs[i + 1][0], segs[i + 1][1], True):
+            first = (i, i + 1)
+            break
+    if closed and n > 2 and _seg_hit(segs[n - 1][0], segs[n - 1][1], segs[0][0], segs[0][1], True):
+        first = min(first, (0, n - 1)) if first else (0, n - 1)
+    a = np.array([s_[0] for s_ in segs], dtype=float)
+    b = np.array([s_[1] for s_ in segs], dtype=float)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    idx = np.arange(n)
+
+    def cross(o, u, w):
+        return (u[..., 0] - o[..., 0]) * (w[..., 1] - o[..., 1]) - (u[..., 1] - o[..., 1]) * (w[..., 0] - o[..., 0])
+
+    def on(q0, q1, r):  # r on segment q0q1 (collinear assumed)
+        return ((np.minimum(q0[..., 0], q1[..., 0]) <= r[..., 0]) & (r[..., 0] <= np.maximum(q0[..., 0], q1[..., 0]))
+                & (np.minimum(q0[..., 1], q1[..., 1]) <= r[..., 1])
+                & (r[..., 1] <= np.maximum(q0[..., 1], q1[..., 1])))
+
+    block = max(1, 2**20 // max(n, 1))
+    for i0 in range(0, n, block):
+        if first is not None and first[0] < i0:
+            break
+        I = idx[i0:i0 + block, None]
+        J = idx[None, :]
+        m = (J > I + 1) & ~((I == 0) & (J == n - 1) if closed else False)
+        m &= (lo[I, 0] <= hi[J, 0]) & (lo[J, 0] <= hi[I, 0]) & (lo[I, 1] <= hi[J, 1]) & (lo[J, 1] <= hi[I, 1])
+        ii, jj = np.nonzero(m)
+        if ii.size == 0:
+            continue
+        ii = ii + i0
+        A, B, C, D = a[ii], b[ii], a[jj], b[jj]
+        d1, d2, d3, d4 = cross(C, D, A), cross(C, D, B), cross(A, B, C), cross(A, B, D)
+        hit = (d1 * d2 < 0) & (d3 * d4 < 0)
+        hit |= ((d1 == 0) & on(C, D, A)) | ((d2 == 0) & on(C, D, B)) | ((d3 == 0) & on(A, B, C)) | \
+               ((d4 == 0) & on(A, B, D))
+        k = np.flatnonzero(hit)
+        if k.size:
+            cand = (int(ii[k[0]]), int(jj[k[0]]))  # row-major: the smallest (i, j) of this block
+            first = min(first, cand) if first else cand
+            break
+    return f"segment {first[0]} and segment {first[1]}" if first else ""
+
+
+def _check_name(path: Path, key: str, v: str, allow_empty: bool = False) -> None:
+    """Names become file names and CSV columns: letters, digits and _ . + = - only, at most MAX_NAME."""
+    if v == "" and allow_empty:
+        return
+    if len(v) > MAX_NAME or not NAME_RE.fullmatch(v) or v in (".", ".."):
+        raise SceneError(path, key, f"a name is 1 to {MAX_NAME} letters, digits or _ . + = - (no path "
+                         "separator, no comma, not starting with . + = -)", v)
 
 
 def _check_whole(path: Path, s: dict) -> None:
@@ -517,6 +650,15 @@ def _check_whole(path: Path, s: dict) -> None:
             raise SceneError(path, "run.steady.probe", "no probe of that name; probes: " + ", ".join(names), pr)
     if s["run"]["until_steady"] and not names and not weir:
         raise SceneError(path, "run.until_steady", "needs a probe to watch: declare [[probes]]", True)
+    r = s["run"]
+    rows = r["t_end"] / r["probe_interval"]
+    if rows > MAX_PROBE_ROWS:
+        raise SceneError(path, "run.probe_interval", f"t_end / probe_interval = {rows:.3g} rows of probes.csv, "
+                         f"more than {MAX_PROBE_ROWS:.0e}", r["probe_interval"])
+    snaps = r["t_end"] / r["snapshot_interval"]
+    if snaps > MAX_SNAPSHOTS:
+        raise SceneError(path, "run.snapshot_interval", f"t_end / snapshot_interval = {snaps:.3g} snapshots, "
+                         f"more than {MAX_SNAPSHOTS:,}", r["snapshot_interval"])
 
 
 # ------------------------------------------------------------------------------------------- resolving
@@ -553,8 +695,6 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
             fluid.append({"name": f.get("name") or f"fluid{i}", "polygon": poly,
                           "velocity": f["velocity"],
                           "free_surface": f.get("free_surface", max(p[1] for p in poly))})
-            if _lattice_count(poly, num["dx"]) == 0:
-                raise SceneError(src, f"fluid[{i}]", f"region holds no particle at dx = {num['dx']:g} m", poly)
         walls = [{"name": w.get("name") or f"wall{i}", "polyline": w["polyline"]}
                  for i, w in enumerate(s.get("walls", []))]
         inlets = []
@@ -590,7 +730,202 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
     out["domain"] = [float(c) for c in domain]
     out["fluid"], out["walls"], out["inlets"] = fluid, walls, inlets
     out["outlets"], out["probes"] = outlets, probes
+    _check_name(src, "name", name)
+    check_resolved(out, src, weir="weir" in s)
     return out
+
+
+def memory_budget() -> int:
+    """Bytes a run may use: the smaller of the physical memory and the address-space limit."""
+    try:
+        phys = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError):  # pragma: no cover - not Linux
+        phys = 2**40
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    return min(phys, soft) if soft != resource.RLIM_INFINITY else phys
+
+
+def estimate(res: dict) -> dict[str, float]:
+    """What the core will allocate for a resolved scene: particles (fluid lattice from the areas, wall and
+    inlet-buffer particles from the lengths), cells of the cell list, time steps, and bytes."""
+    num = res["numerics"]
+    dx = num["dx"]
+    h = num["h_over_dx"] * dx
+    n_fluid = sum(abs(_area(f["polygon"])) for f in res["fluid"]) / dx**2
+    wall_len = sum(math.dist(a, b) for w in res["walls"] for a, b in zip(w["polyline"], w["polyline"][1:]))
+    n_wall = wall_len / (0.5 * dx) if num["boundary"] == "repulsive" else wall_len / dx * math.ceil(2 * h / dx)
+    layers = math.ceil((2 * h + dx) / dx) + 1
+    n_in = sum(math.dist(i["p0"], i["p1"]) / dx * layers for i in res["inlets"])
+    pts = [p for f in res["fluid"] for p in f["polygon"]] + [p for w in res["walls"] for p in w["polyline"]]
+    pts += [p for i in res["inlets"] for p in (i["p0"], i["p1"])]
+    d = res["domain"]
+    x0, x1 = min([d[0]] + [p[0] for p in pts]), max([d[2]] + [p[0] for p in pts])
+    y0, y1 = min([d[1]] + [p[1] for p in pts]), max([d[3]] + [p[1] for p in pts])
+    size = 2.1 * h
+    cells = (math.ceil((x1 - x0) / size) + 3) * (math.ceil((y1 - y0) / size) + 3)
+    n = n_fluid + n_wall + n_in
+    return {"particles": n, "fluid": n_fluid, "cells": float(cells),
+            "bytes": n * BYTES_PER_PARTICLE + cells * BYTES_PER_CELL}
+
+
+def _gib(b: float) -> str:
+    return f"{b / 2**30:.3g} GiB"
+
+
+def check_resolved(res: dict, src: str | os.PathLike = "<scene>", weir: bool = False) -> None:
+    """What the core would refuse or could not hold, refused here naming the scene file and key: the
+    particle and cell counts against the memory, the automatic c0, fluid regions that hold no particle,
+    lie outside the domain, overlap another or lie across a wall."""
+    src = Path(src)
+    num, phys = res["numerics"], res["physics"]
+    dx = num["dx"]
+    e = estimate(res)
+    budget = memory_budget()
+    if e["particles"] > MAX_PARTICLES or e["cells"] > MAX_PARTICLES or e["bytes"] > 0.8 * budget:
+        raise SceneError(src, "numerics.dx", f"the scene needs about {e['particles']:.3g} particles and "
+                         f"{e['cells']:.3g} cells (~{_gib(e['bytes'])}), more than this machine allows ("
+                         f"{_gib(0.8 * budget)}, 80 % of the memory or address-space limit, and at most "
+                         f"{MAX_PARTICLES:.3g} of each): a larger dx or a smaller domain", dx)
+    fkey = (lambda i, k: "weir.geometry") if weir else (lambda i, k: f"fluid[{i}].{k}")
+    for i, f in enumerate(res["fluid"]):
+        lo = min(p[1] for p in f["polygon"])
+        if f["free_surface"] < lo:
+            raise SceneError(src, fkey(i, "free_surface"), f"below the bottom of the region ({lo:g} m)",
+                             f["free_surface"])
+    for i, inl in enumerate(res["inlets"]):
+        lo = min(inl["p0"][1], inl["p1"][1])
+        if inl["free_surface"] < lo:
+            raise SceneError(src, "weir.inflow_level" if weir else f"inlets[{i}].free_surface",
+                             f"below the lower end of the inlet ({lo:g} m)", inl["free_surface"])
+    if not phys["c0"] > 0 and not phys["c0_vmax"] > 0:
+        g = math.hypot(*phys["gravity"])
+        H = max([f["free_surface"] - min(p[1] for p in f["polygon"]) for f in res["fluid"]]
+                + [i["free_surface"] - min(i["p0"][1], i["p1"][1]) for i in res["inlets"]])
+        if not g * H > 0:
+            raise SceneError(src, "physics.c0", "the automatic c0 = 10 max(c0_vmax, sqrt(2 g H)) is zero "
+                             "(no gravity or no depth, c0_vmax = 0): give physics.c0", phys["c0"])
+    lat = [_lattice(f["polygon"], dx) for f in res["fluid"]]
+    d = res["domain"]
+    for i, (f, pts) in enumerate(zip(res["fluid"], lat)):
+        if pts is not None and len(pts) == 0:
+            raise SceneError(src, fkey(i, "box" if _is_box(f["polygon"]) else "polygon"),
+                             f"region holds no particle at dx = {dx:g} m", f["polygon"])
+        xs, ys = [p[0] for p in f["polygon"]], [p[1] for p in f["polygon"]]
+        outside = max(xs) <= d[0] or min(xs) >= d[2] or max(ys) <= d[1] or min(ys) >= d[3]
+        if not outside and pts is not None and len(pts):
+            inside = (pts[:, 0] > d[0]) & (pts[:, 0] < d[2]) & (pts[:, 1] > d[1]) & (pts[:, 1] < d[3])
+            outside = not inside.any()
+        if outside:
+            raise SceneError(src, "domain" if not weir else "weir.geometry",
+                             f"fluid region {f['name']!r} lies wholly outside the domain {_show(d)}: every "
+                             "particle would be lost at the first step", f["polygon"])
+    for i, fi in enumerate(res["fluid"]):
+        for j in range(i + 1, len(res["fluid"])):
+            fj = res["fluid"][j]
+            pts = lat[i] if lat[i] is not None and (lat[j] is None or len(lat[i]) <= len(lat[j])) else lat[j]
+            other = fj if pts is lat[i] else fi
+            if pts is None or not _bbox_overlap(fi["polygon"], fj["polygon"]):
+                continue
+            hit = _deep_inside(other["polygon"], pts, 0.5 * dx - 1e-9)
+            if hit is not None:
+                raise SceneError(src, fkey(j, "polygon"), f"overlaps fluid region {fi['name']!r} (fluid[{i}]): "
+                                 f"both would put particles near ({hit[0]:.4g}, {hit[1]:.4g}) m; give each part of "
+                                 "the water to one region only", fj["polygon"])
+    for i, f in enumerate(res["fluid"]):
+        for w_i, w in enumerate(res["walls"]):
+            samples = _wall_samples(w["polyline"], 0.25 * dx)
+            if samples is None or not _bbox_overlap(f["polygon"], w["polyline"]):
+                continue
+            hit = _deep_inside(f["polygon"], samples, 0.5 * dx + 1e-9, strict=True)
+            if hit is not None:
+                raise SceneError(src, fkey(i, "polygon"), f"lies across wall {w['name']!r} (walls[{w_i}]), which "
+                                 f"passes ({hit[0]:.4g}, {hit[1]:.4g}) m inside the region; give the water on each "
+                                 "side of the wall its own region", f["polygon"])
+
+
+_WORK = 5e7  # largest point x edge count of the vectorised geometry checks (a few tenths of a second)
+
+
+def _is_box(poly) -> bool:
+    return len(poly) == 4 and len({p[0] for p in poly}) == 2 and len({p[1] for p in poly}) == 2
+
+
+def _bbox_overlap(p, q) -> bool:
+    return not (max(a[0] for a in p) < min(a[0] for a in q) or max(a[0] for a in q) < min(a[0] for a in p)
+                or max(a[1] for a in p) < min(a[1] for a in q) or max(a[1] for a in q) < min(a[1] for a in p))
+
+
+def _lattice(poly, dx: float):
+    """The core's fluid lattice of a region (spacing dx, offset dx/2, points closer than dx/2 to an edge
+    dropped) as an (n, 2) array; None when it is too large to build here (then it is not empty: the
+    area holds many particles)."""
+    import numpy as np  # noqa: PLC0415
+
+    xs = [p[0] for p in poly]
+    ys = [p[1] for p in poly]
+    nx = int(math.floor((max(xs) - min(xs)) / dx + 1e-9))
+    ny = int(math.floor((max(ys) - min(ys)) / dx + 1e-9))
+    if nx <= 0 or ny <= 0:
+        return np.zeros((0, 2))
+    if float(nx) * ny * len(poly) > _WORK:
+        return None
+    gx = min(xs) + (np.arange(nx) + 0.5) * dx
+    gy = min(ys) + (np.arange(ny) + 0.5) * dx
+    X, Y = np.meshgrid(gx, gy)
+    pts = np.column_stack([X.ravel(), Y.ravel()])
+    ins, dist = _inside_dist(poly, pts)
+    return pts[ins & (dist >= 0.5 * dx - 1e-9)]
+
+
+def _inside_dist(poly, pts):
+    """(inside, distance to the nearest edge) of points (n, 2) for a closed polygon (even-odd rule)."""
+    import numpy as np  # noqa: PLC0415
+
+    x, y = pts[:, 0], pts[:, 1]
+    inside = np.zeros(len(pts), dtype=bool)
+    dist = np.full(len(pts), np.inf)
+    n = len(poly)
+    for i in range(n):
+        (x1, y1), (x2, y2) = poly[i], poly[(i + 1) % n]
+        if y1 != y2:
+            c = ((y1 > y) != (y2 > y)) & (x < x1 + (y - y1) * (x2 - x1) / (y2 - y1))
+            inside ^= c
+        ex, ey = x2 - x1, y2 - y1
+        L2 = ex * ex + ey * ey
+        t = np.clip(((x - x1) * ex + (y - y1) * ey) / L2, 0.0, 1.0) if L2 > 0 else np.zeros(len(pts))
+        dist = np.minimum(dist, np.hypot(x - (x1 + t * ex), y - (y1 + t * ey)))
+    return inside, dist
+
+
+def _deep_inside(poly, pts, margin: float, strict: bool = False):
+    """The first point of pts inside poly and farther than margin from its edges (>= margin unless
+    strict), or None."""
+    import numpy as np  # noqa: PLC0415
+
+    if pts is None or len(pts) == 0:
+        return None
+    step = max(1, int(len(pts) * len(poly) / _WORK) + 1) if len(pts) * len(poly) > _WORK else 1
+    sub = pts[::step]
+    ins, dist = _inside_dist(poly, sub)
+    ok = ins & ((dist > margin) if strict else (dist >= margin))
+    k = np.flatnonzero(ok)
+    return None if k.size == 0 else (float(sub[k[0], 0]), float(sub[k[0], 1]))
+
+
+def _wall_samples(line, step: float):
+    """Points along a polyline every `step` (the core's wall-across-fluid test), or None if too many."""
+    import numpy as np  # noqa: PLC0415
+
+    out = []
+    total = 0
+    for a, b in zip(line, line[1:]):
+        ns = int(math.ceil(math.dist(a, b) / step))
+        total += ns + 1
+        if total > _WORK / 100:
+            return None
+        t = np.arange(ns + 1) / (ns if ns else 1)
+        out.append(np.column_stack([a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]))
+    return np.concatenate(out) if out else np.zeros((0, 2))
 
 
 def _rel(p: Path) -> str:
@@ -604,34 +939,6 @@ def _box_poly(b: list[float]) -> list[list[float]]:
     return [[b[0], b[1]], [b[2], b[1]], [b[2], b[3]], [b[0], b[3]]]
 
 
-def _lattice_count(poly: list[list[float]], dx: float) -> int:
-    """Lattice points (spacing dx, offset dx/2 from the bounding box) inside the polygon (a lower bound
-    check only: the core fills the region)."""
-    xs = [p[0] for p in poly]
-    ys = [p[1] for p in poly]
-    nx = int((max(xs) - min(xs)) / dx + 1e-9)
-    ny = int((max(ys) - min(ys)) / dx + 1e-9)
-    if nx == 0 or ny == 0:
-        return 0
-    if nx * ny > 4000:  # large enough: do not count point by point
-        return nx * ny
-    n = 0
-    for i in range(nx):
-        for j in range(ny):
-            if _inside(poly, min(xs) + (i + 0.5) * dx, min(ys) + (j + 0.5) * dx):
-                n += 1
-    return n
-
-
-def _inside(poly, x: float, y: float) -> bool:
-    c = False
-    for i in range(len(poly)):
-        (x1, y1), (x2, y2) = poly[i], poly[(i + 1) % len(poly)]
-        if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
-            c = not c
-    return c
-
-
 def _auto_domain(fluid, walls, inlets, outlets, num) -> list[float]:
     pts = [p for f in fluid for p in f["polygon"]] + [p for w in walls for p in w["polyline"]]
     pts += [p for i in inlets for p in (i["p0"], i["p1"])]
@@ -642,8 +949,17 @@ def _auto_domain(fluid, walls, inlets, outlets, num) -> list[float]:
 
 
 def write_json(resolved: dict, path: str | os.PathLike) -> None:
-    """Write ``scene.json`` atomically (a temporary file renamed into place)."""
+    """Write ``scene.json`` atomically (a temporary file, flushed to disk, renamed into place); strict JSON
+    (a non-finite number is a bug: ValueError). On a write error (OSError) nothing is left behind."""
     path = Path(path)
+    text = json.dumps(resolved, indent=2, allow_nan=False) + "\n"
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(resolved, indent=2) + "\n")
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise

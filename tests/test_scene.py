@@ -95,7 +95,7 @@ def test_bad_scene_resolve_writes_nothing(tmp_path):
 
 def test_bad_override(tmp_path):
     f = _write(tmp_path, GOOD)
-    with pytest.raises(S.SceneError, match=r"numerics\.dx: must be > 0 \[m\] \(got -0\.1\)"):
+    with pytest.raises(S.SceneError, match=r"numerics\.dx: must be >= 1e-05, <= 10 \[m\] \(got -0\.1\)"):
         S.load(f, ["numerics.dx=-0.1"])
     with pytest.raises(S.SceneError, match=r"numerics\.dxx: unknown key"):
         S.load(f, ["numerics.dxx=0.1"])
