@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
+from pathlib import Path
 
 from .analysis import MAX_FRAMES, analyse
 from .readers import RunError, read_run
@@ -29,6 +31,50 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+# what a report directory holds (compare/report.py): anything else in an existing -o refuses it
+_REPORT_FILE = re.compile(r"(index\.html|report\.md|scores\.json|[A-Za-z0-9_.+=-]+\.png)")
+# files that mark a run directory of either solver
+_RUN_MARKERS = ("summary.json", "scene.json", "series.pvd", "probes.csv", "case.foam", "head.csv",
+                "system/controlDict")
+
+
+def is_run_dir(path: Path) -> bool:
+    """A run directory of either solver (or the OpenFOAM template): it holds one of the run markers."""
+    return path.is_dir() and any((path / m).exists() for m in _RUN_MARKERS)
+
+
+def is_report_dir(path: Path) -> bool:
+    """An earlier report: a directory holding only the files compare writes, index.html among them."""
+    try:
+        names = [p for p in path.iterdir()]
+    except OSError:
+        return False
+    return (any(p.name == "index.html" for p in names)
+            and all(p.is_file() and not p.is_symlink() and _REPORT_FILE.fullmatch(p.name) for p in names))
+
+
+def check_out(out: Path, runs: list[Path]) -> str:
+    """Why the report may not go to `out` ('' if it may): never into, onto or above a run directory, and
+    an existing `out` must be an earlier report (it is replaced as a whole) or empty."""
+    o = out.resolve()
+    for r in runs:
+        rr = r.resolve()
+        if o == rr or rr in o.parents or o in rr.parents:
+            return f"is, is inside or holds the run directory {r}; a report never goes into a run directory"
+    for d in [o, *o.parents]:
+        if is_run_dir(d):
+            return f"is or is inside the run directory {d}; a report never goes into a run directory"
+    if out.is_symlink():
+        return "is a symbolic link; give a directory"
+    if out.exists():
+        if not out.is_dir():
+            return "exists and is not a directory"
+        if any(out.iterdir()) and not is_report_dir(out):
+            return ("exists and is not an earlier report (it holds other files than index.html, report.md, "
+                    "scores.json and PNG figures); not replacing it")
+    return ""
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["sweep"]:  # `python -m compare sweep ...`: the speed-accuracy ladder (compare/sweep.py)
@@ -42,11 +88,18 @@ def main(argv: list[str] | None = None) -> int:
     if args.max_frames < 1:
         print(f"compare: --max-frames: must be >= 1 (got {args.max_frames})", file=sys.stderr)
         return 2
+    bad = check_out(Path(args.out), [Path(r) for r in args.runs])
+    if bad:
+        print(f"compare: -o {args.out}: {bad}", file=sys.stderr)
+        return 2
     try:
         analyses = [analyse(read_run(r), args.window, args.max_frames) for r in args.runs]
         rep = write_report(analyses, args.out)
     except RunError as exc:
         print(f"compare: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        print(f"compare: {exc.filename or args.out}: cannot write ({exc.strerror or exc})", file=sys.stderr)
         return 1
     for s in rep.scores:
         refs = ", ".join(f"{r['name']} {100 * r['rel_error']:+.1f}%" for r in s.head_refs[:4])

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,6 +45,7 @@ class Run:
     frame_times: np.ndarray  # [s] times of the snapshots (SPH) or written time directories (OpenFOAM)
     frame_files: list[Path] = field(default_factory=list)  # SPH: one .vtp per frame time
     P: float | None = None  # weir height of the model [m] (a trimmed domain may be shallower than 2.8 m)
+    warnings: list[str] = field(default_factory=list)  # what is wrong with the run's record (cut, unfinished)
     _reader: pv.OpenFOAMReader | None = field(default=None, repr=False, compare=False)
 
     @property
@@ -121,19 +123,46 @@ def _need(path: Path) -> Path:
     return path
 
 
+def _text(path: Path) -> str:
+    try:
+        return _need(path).read_text()
+    except UnicodeDecodeError as exc:
+        raise RunError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from exc
+    except OSError as exc:
+        raise RunError(f"{path}: cannot read ({exc.strerror or exc})") from exc
+
+
 def _json(path: Path) -> dict:
     try:
-        data = json.loads(_need(path).read_text())
+        data = json.loads(_text(path))
     except json.JSONDecodeError as exc:
         raise RunError(f"{path}: not valid JSON ({exc})") from exc
+    except RecursionError as exc:
+        raise RunError(f"{path}: not valid JSON (nested too deeply)") from exc
     if not isinstance(data, dict):
         raise RunError(f"{path}: expected a JSON object")
     return data
 
 
-def _csv(path: Path, column: str) -> tuple[np.ndarray, np.ndarray]:
-    """Columns t and `column` of a CSV file with a header row."""
-    lines = _need(path).read_text().splitlines()
+def _number(v, where: str, positive: bool = False, none_ok: bool = False) -> float | None:
+    """v as a finite float (> 0 with positive), else RunError naming `where` (None passes with none_ok)."""
+    if v is None and none_ok:
+        return None
+    try:
+        f = float(v) if not isinstance(v, bool) else math.nan
+    except (TypeError, ValueError, OverflowError):
+        f = math.nan
+    if not math.isfinite(f) or (positive and not f > 0):
+        raise RunError(f"{where}: expected a finite number{' > 0' if positive else ''} (got {v!r:.80})")
+    return f
+
+
+def _csv(path: Path, column: str, warnings: list[str] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Columns t and `column` of a CSV file with a header row. A last row cut by a writer that stopped is
+    left out and said in `warnings`; a resumed run's rows (a repeated header, times that go back to the
+    checkpoint) replace the rows they overlap, so the record reads as one run."""
+    text = _text(path)
+    lines = text.splitlines()
     if not lines:
         raise RunError(f"{path}: empty")
     header = [h.strip() for h in lines[0].split(",")]
@@ -141,20 +170,28 @@ def _csv(path: Path, column: str) -> tuple[np.ndarray, np.ndarray]:
         if key not in header:
             raise RunError(f"{path}: no column '{key}' (header: {','.join(header)})")
     it, ic = header.index("t"), header.index(column)
+    cut = not text.endswith("\n")
     t, y = [], []
     for n, line in enumerate(lines[1:], start=2):
-        if not line.strip():
+        if not line.strip() or [c.strip() for c in line.split(",")] == header:
             continue
         cells = line.split(",")
-        if len(cells) <= max(it, ic):  # a row cut short by a live writer: ignore the last one only
-            if n == len(lines):
+        last = n == len(lines)
+        if len(cells) != len(header) or (last and cut):
+            if last:  # a row cut short by a writer that stopped (or is still writing)
+                if warnings is not None:
+                    warnings.append(f"{path.name}: the last row (line {n}) is cut: left out")
                 continue
             raise RunError(f"{path}: line {n}: {len(cells)} columns, header has {len(header)}")
         try:
-            t.append(float(cells[it]))
-            y.append(float(cells[ic]))
+            tv, yv = float(cells[it]), float(cells[ic])
         except ValueError as exc:
             raise RunError(f"{path}: line {n}: {exc}") from exc
+        while t and tv <= t[-1]:  # resumed from an earlier time: the new rows replace the old ones
+            t.pop()
+            y.pop()
+        t.append(tv)
+        y.append(yv)
     return np.array(t), np.array(y)
 
 
@@ -164,21 +201,24 @@ def _steady(summary: dict, path: Path) -> Steady:
         return Steady(False, None, None, None, None)
     win = s.get("window")
     if win is not None and (not isinstance(win, (list, tuple)) or len(win) != 2):
-        raise RunError(f"{path}: steady.window: expected [t0, t1] (got {win!r})")
-    return Steady(bool(s.get("settled", False)), s.get("t_settled"),
-                  (float(win[0]), float(win[1])) if win else None, s.get("mean"), s.get("std"))
+        raise RunError(f"{path}: steady.window: expected [t0, t1] (got {win!r:.80})")
+    w = (_number(win[0], f"{path}: steady.window[0]"), _number(win[1], f"{path}: steady.window[1]")) if win else None
+    return Steady(bool(s.get("settled", False)), _number(s.get("t_settled"), f"{path}: steady.t_settled", none_ok=True),
+                  w, _number(s.get("mean"), f"{path}: steady.mean", none_ok=True),
+                  _number(s.get("std"), f"{path}: steady.std", none_ok=True))
 
 
 def _pvd(path: Path) -> tuple[np.ndarray, list[Path]]:
     try:
-        root = ET.parse(_need(path)).getroot()
+        root = ET.fromstring(_text(path))
     except ET.ParseError as exc:
         raise RunError(f"{path}: not a VTK collection ({exc})") from exc
-    items = []
+    by_t: dict[float, Path] = {}
     for ds in root.iter("DataSet"):
         f = path.parent / ds.get("file", "")
-        items.append((float(ds.get("timestep", "nan")), f))
-    items.sort(key=lambda it: it[0])
+        tv = _number(ds.get("timestep"), f"{path}: DataSet file={ds.get('file', '')!r}: timestep")
+        by_t[tv] = f  # a resumed run lists a time again: the later entry is the one written last
+    items = sorted(by_t.items())
     for _, f in items:
         _need(f)
     return np.array([t for t, _ in items]), [f for _, f in items]
@@ -233,32 +273,78 @@ def read_run(path: str | Path) -> Run:
     return _read_sph(path) if solver == "sph" else _read_foam(path)
 
 
-def _read_sph(path: Path) -> Run:
-    summary = _json(path / "summary.json")
-    scene = _json(path / "scene.json")
-    num = scene.get("numerics", {})
+def _table(d: dict, key: str, where: Path) -> dict:
+    v = d.get(key, {})
+    if not isinstance(v, dict):
+        raise RunError(f"{where}: {key}: expected an object (got {v!r:.80})")
+    return v
+
+
+def _tables(d: dict, key: str, where: Path) -> list[dict]:
+    v = d.get(key, [])
+    if not isinstance(v, list) or not all(isinstance(e, dict) for e in v):
+        raise RunError(f"{where}: {key}: expected a list of objects (got {v!r:.80})")
+    return v
+
+
+def _cut_warning(warnings: list[str], summary: dict, t: np.ndarray, what: str, t_key: str) -> None:
+    """Say it when the gauge record ends well before the time the run's summary says it reached."""
     try:
-        dx = float(num["dx"])
-    except (KeyError, TypeError, ValueError) as exc:
-        raise RunError(f"{path / 'scene.json'}: numerics.dx: missing or not a number") from exc
-    h_over_dx = float(num.get("h_over_dx", 1.3))
-    Q = summary.get("Q")
+        t_run = float(summary.get(t_key))
+    except (TypeError, ValueError):
+        return
+    dt = float(np.median(np.diff(t))) if t.size > 2 else 0.0
+    t_last = float(t[-1]) if t.size else 0.0
+    if math.isfinite(t_run) and t_run - t_last > max(3 * dt, 1e-6 * max(t_run, 1.0)):
+        warnings.append(f"{what} ends at t = {t_last:.4g} s but the run reached t = {t_run:.4g} s "
+                        f"(summary.json {t_key}): the record is cut, scored as far as it goes")
+
+
+def _read_sph(path: Path) -> Run:
+    warnings: list[str] = []
+    if (path / "summary.json").is_file():
+        summary = _json(path / "summary.json")
+    else:
+        summary = {}
+        warnings.append("no summary.json: the run did not finish (killed?); read as far as it got, not settled")
+    scene = _json(path / "scene.json")
+    num = _table(scene, "numerics", path / "scene.json")
+    if "dx" not in num:
+        raise RunError(f"{path / 'scene.json'}: numerics.dx: missing or not a number")
+    dx = _number(num["dx"], f"{path / 'scene.json'}: numerics.dx", positive=True)
+    h_over_dx = _number(num.get("h_over_dx", 1.3), f"{path / 'scene.json'}: numerics.h_over_dx", positive=True)
+    Q = _number(summary.get("Q"), f"{path / 'summary.json'}: Q", none_ok=True)
+    inlets = _tables(scene, "inlets", path / "scene.json")
     if Q is None:
-        qs = [float(i.get("q", 0.0)) for i in scene.get("inlets", [])]
+        qs = [_number(i.get("q", 0.0), f"{path / 'scene.json'}: inlets[{k}].q") for k, i in enumerate(inlets)]
         Q = sum(qs) * FLUME_WIDTH if qs else None  # q per unit width [m^2/s] -> Q over the flume [m^3/s]
-    probe = scene.get("run", {}).get("steady", {}).get("probe", "head")
-    t, y = _csv(path / "probes.csv", probe)
+    probe = _table(_table(scene, "run", path / "scene.json"), "steady", path / "scene.json").get("probe", "head")
+    t, y = _csv(path / "probes.csv", str(probe), warnings)
+    _cut_warning(warnings, summary, t, "probes.csv", "t")
     times, files = _pvd(path / "series.pvd")
     # weir height: the crest (y = 0) above the lowest wall point (the reservoir floor)
-    ys = [pt[1] for w in scene.get("walls", []) for pt in w.get("polyline", [])]
-    P = -min(ys) if ys and min(ys) < 0 and scene.get("inlets") else None
-    return Run(path, "sph", path.resolve().name, summary, None if Q is None else float(Q), dx,
-               h_over_dx, t, y, _steady(summary, path / "summary.json"), times, files, P=P)
+    ys = []
+    for k, w in enumerate(_tables(scene, "walls", path / "scene.json")):
+        line = w.get("polyline", [])
+        where = f"{path / 'scene.json'}: walls[{k}].polyline"
+        if not isinstance(line, list) or not all(isinstance(pt, list) and len(pt) == 2 for pt in line):
+            raise RunError(f"{where}: expected [[x, y], ...] (got {line!r:.80})")
+        ys += [_number(pt[1], where) for pt in line]
+    P = -min(ys) if ys and min(ys) < 0 and inlets else None
+    steady = _steady(summary, path / "summary.json")
+    for w in warnings:
+        print(f"compare: warning: {path}: {w}", file=sys.stderr)
+    return Run(path, "sph", path.resolve().name, summary, Q, dx,
+               h_over_dx, t, y, steady, times, files, P=P, warnings=warnings)
 
 
 def _read_foam(path: Path) -> Run:
     summary = _json(path / "summary.json")
-    t, y = _csv(path / "head.csv", "head")
+    warnings: list[str] = []
+    t, y = _csv(path / "head.csv", "head", warnings)
+    _cut_warning(warnings, summary, t, "head.csv", "t_end")
+    for w in warnings:
+        print(f"compare: warning: {path}: {w}", file=sys.stderr)
     reader = _foam_reader(path)
     times = np.array(sorted(float(v) for v in reader.time_values))
     if times.size == 0:
@@ -266,8 +352,9 @@ def _read_foam(path: Path) -> Run:
     cell = summary.get("cell")
     if cell is None:
         raise RunError(f"{path / 'summary.json'}: cell: missing")
-    Q = summary.get("Q")
+    cell = _number(cell, f"{path / 'summary.json'}: cell", positive=True)
+    Q = _number(summary.get("Q"), f"{path / 'summary.json'}: Q", none_ok=True)
     P = summary.get("parameters", {}).get("P") if isinstance(summary.get("parameters"), dict) else None
-    return Run(path, "openfoam", path.resolve().name, summary,
-               None if Q is None else float(Q), float(cell), None, t, y,
-               _steady(summary, path / "summary.json"), times, P=None if P is None else float(P))
+    P = _number(P, f"{path / 'summary.json'}: parameters.P", none_ok=True)
+    return Run(path, "openfoam", path.resolve().name, summary, Q, cell, None, t, y,
+               _steady(summary, path / "summary.json"), times, P=P, warnings=warnings)

@@ -301,6 +301,7 @@ def _health(analyses: list[Analysis]) -> tuple[str, list[str], list[list[str]]]:
             if "alpha_min" in h:
                 checks += f"; alpha.water in [{_f(h['alpha_min'], '.2g')}, {_f(h['alpha_max'], '.6g')}]"
             notes = []
+        notes += list(getattr(a.run, "warnings", []))
         f = s.get("failure")
         if f:
             notes.append(f"FAILED ({f.get('kind', '?')}) at t = {_f(f.get('time'), '.4g')} s: "

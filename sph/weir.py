@@ -173,6 +173,19 @@ def _split_plate(line: list[Point]) -> tuple[list[Point], list[Point]]:
     return line[: k + 1], line[k:]
 
 
+def _check_params(prm: dict[str, float], scene_file: str | os.PathLike, key: str) -> None:
+    """The .geo parameters the scene is built from: positive sizes, the outlet below the crest and not
+    below the floor, the gauge in the reservoir (else SceneError naming the override key)."""
+    def need(name: str, ok: bool, what: str) -> None:
+        if name in prm and not ok:
+            raise SceneError(scene_file, f"{key}.{name}", what, prm[name])
+    for name in ("width", "P", "L_res", "t_plate", "y_top"):
+        need(name, math.isfinite(prm.get(name, 1.0)) and prm.get(name, 1.0) > 0, "must be > 0 [m]")
+    need("x_down", prm.get("x_down", 1.0) > prm.get("t_plate", 0.0), "must lie downstream of the plate (> t_plate)")
+    need("y_down", -prm.get("P", 1.0) <= prm.get("y_down", -1.0) < 0,
+         f"must lie below the crest (< 0) and not below the reservoir floor (-P = {-prm.get('P', 0.0):g} m)")
+
+
 def resolve_case(w: dict, scene_file: str | os.PathLike) -> tuple[float, float, str]:
     """(Q [m^3/s], z [m], case name or '') of a weir table: Q and z override the named case."""
     case = w.get("case", "")
@@ -209,6 +222,8 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     full = read_geo(geo_path, w.get("full", {}).get("geo", {}), scene_file, geo_key="weir.full.geo")
     geo = full if dom == "full" else read_geo(geo_path, w.get("trim", {}).get("geo", {}), scene_file,
                                               geo_key="weir.trim.geo")
+    for which, g_ in (("full", full), (dom, geo)):
+        _check_params(g_.params, scene_file, f"weir.{which}.geo")
     prm = geo.params
     width = prm["width"]  # [m] flume width: a 2D run carries q = Q / width
     q = Q / width  # [m^2/s]

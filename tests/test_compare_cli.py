@@ -47,9 +47,10 @@ def test_main_writes_the_report(runs, tmp_path, capsys):
 def test_window_override_and_replacing_a_report(runs, tmp_path):
     out = tmp_path / "rep"
     out.mkdir()
-    (out / "stale.txt").write_text("old")
+    (out / "index.html").write_text("old")
+    (out / "stale.png").write_text("old")  # an earlier report: replaced as a whole
     assert main([str(runs[1]), "-o", str(out), "--window", "8.5", "9.5"]) == 0
-    assert not (out / "stale.txt").exists()
+    assert not (out / "stale.png").exists()
     r = json.loads((out / "scores.json").read_text())["runs"][0]
     assert r["window"] == [8.5, 9.5] and r["window_source"] == "--window" and r["n_frames"] == 1
 

@@ -55,8 +55,7 @@ def test_solver_from_summary_else_from_files(tmp_path, runs):
         read_run(bad)
 
 
-@pytest.mark.parametrize("missing", ["summary.json", "scene.json", "probes.csv", "series.pvd",
-                                     "snapshots/particles_000001.vtp"])
+@pytest.mark.parametrize("missing", ["scene.json", "probes.csv", "series.pvd", "snapshots/particles_000001.vtp"])
 def test_incomplete_sph_run_names_the_missing_file(tmp_path, missing):
     r = write_sph_run(tmp_path / "r", times=(8.0, 9.0), bounds=(-1.7, -0.3, 0.3, 0.6))
     (r / missing).unlink()
@@ -99,3 +98,12 @@ def test_a_row_cut_short_at_the_end_is_ignored(tmp_path):
         f.write("\n10.02,0.5\n")
     with pytest.raises(RunError, match="head.csv: line 1003: 1 columns"):
         read_run(p)
+
+
+def test_an_sph_run_killed_before_its_summary_reads_with_a_warning(tmp_path, capsys):
+    r = write_sph_run(tmp_path / "r", times=(8.0, 9.0), bounds=(-1.7, -0.3, 0.3, 0.6))
+    (r / "summary.json").unlink()
+    run = read_run(r)
+    assert not run.steady.settled
+    assert any("no summary.json" in w for w in run.warnings)
+    assert "no summary.json" in capsys.readouterr().err
