@@ -743,9 +743,11 @@ def _run_rung(o: Options, r: Rung, d: Path, cap: float) -> Point:
     d.parent.mkdir(parents=True, exist_ok=True)
     log = d.parent / f"{d.name}.log"
     if r.solver == "sph":
-        cmd = [PY, "-m", "sph", "weir", *_sph_args(o.case, r), "--threads", str(o.threads), "--quiet", "-o", str(d)]
+        cmd = [PY, "-m", "sph", "weir", *_sph_args(o.case, r), "--threads", str(o.threads), "--quiet", "--force",
+               "-o", str(d)]
     else:
-        cmd = [PY, "-m", "foam_cases", "--case", o.case, "--cell", f"{r.resolution:g}", "--quiet", "-o", str(d)]
+        cmd = [PY, "-m", "foam_cases", "--case", o.case, "--cell", f"{r.resolution:g}", "--quiet", "--force",
+               "-o", str(d)]
     L = _launch(cmd, cap, r.solver, log)
     threads = o.threads if r.solver == "sph" else 1
     if not L.stopped:

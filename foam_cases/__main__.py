@@ -2,10 +2,13 @@
 from __future__ import annotations
 
 import argparse
+import math
+import signal
 import sys
 from pathlib import Path
 
-from foam_cases.case import CASES, SETTLE, ParameterError, Parameters, rehbock_start, run
+from foam_cases.case import (CASES, MAX_END_TIME, MAX_NPROCS, SETTLE, ParameterError, Parameters, check_run_dir,
+                             rehbock_start, run)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -39,12 +42,31 @@ def _parser() -> argparse.ArgumentParser:
                     "(default cell/2)")
     ap.add_argument("--grow", type=float, default=1.15, help="cell size ratio in the graded blocks [-]")
     ap.add_argument("-o", "--output", type=Path, help="run directory (default runs/foam/<case>-cell<cell>)")
+    ap.add_argument("--force", action="store_true", help="replace the run directory if it is an earlier "
+                    "foam_cases run (only then; anything else is refused)")
+    ap.add_argument("--resume", type=Path, metavar="RUN", default=None,
+                    help="continue the stopped run RUN from its latest written time (the same options; "
+                    "--t-end may be longer)")
+    ap.add_argument("--check", action="store_true", help="validate the options and the run directory, then "
+                    "stop (nothing is written)")
     ap.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    for key, v, hi in (("--cell", args.cell, 10.0), ("--t-end", args.t_end, MAX_END_TIME), ("--L-res", args.L_res, 1e3)):
+        if not (math.isfinite(v) and 0 < v <= hi):
+            print(f"foam_cases: {key}: must be a finite number > 0 and <= {hi:g} (got {v})", file=sys.stderr)
+            return 2
+    for key, v in (("--Q", args.Q), ("--z", args.z), ("--y-down", args.y_down), ("--lc-far", args.lc_far),
+                   ("--lc-plate", args.lc_plate), ("--grow", args.grow)):
+        if v is not None and not math.isfinite(v):
+            print(f"foam_cases: {key}: must be a finite number (got {v})", file=sys.stderr)
+            return 2
+    if not 1 <= args.np <= MAX_NPROCS:
+        print(f"foam_cases: nProcs: --np must be 1 to {MAX_NPROCS} (got {args.np})", file=sys.stderr)
+        return 2
     if args.case not in CASES:
         print(f"foam_cases: --case: unknown case (got {args.case!r}; known: {', '.join(CASES)})",
               file=sys.stderr)
@@ -79,12 +101,24 @@ def main(argv: list[str] | None = None) -> int:
             if getattr(args, key) is not None:
                 p = Parameters(**{**p.as_dict(), key: getattr(args, key)})
         p.validate("foam_cases")
-        out = args.output or Path("runs") / "foam" / f"{name}-cell{args.cell:g}"
+        out = args.resume or args.output or Path("runs") / "foam" / f"{name}-cell{args.cell:g}"
+        if args.check:
+            what = check_run_dir(out, args.force, args.resume is not None)
+            print(f"foam_cases: options valid; would {what} {out} (about {p.cells_estimate():.3g} cells)")
+            return 0
         s = run(out, p, case=name, stop_at_steady=not args.no_stop,
-                progress=None if not args.quiet else False)
+                progress=None if not args.quiet else False, force=args.force, resume=args.resume is not None)
     except ParameterError as e:
         print(e if str(e).startswith("foam_cases") else f"foam_cases: {e}", file=sys.stderr)
         return 2
+    except OSError as e:
+        print(f"foam_cases: {e.filename or out}: cannot write ({e.strerror or e})", file=sys.stderr)
+        return 1
+    if s.get("signal"):
+        sig = getattr(signal, s["signal"], signal.SIGTERM)
+        print(f"foam_cases: {out}: {s['signal']} received: stopped interFoam; the run is kept (status "
+              f"{s['status']}; --resume {out} continues it)", file=sys.stderr)
+        return 128 + int(sig)
     st = s["steady"]
     head = f"{st['mean']:.4f} m (settled at {st['t_settled']:.1f} s)" if st["settled"] else "not settled"
     mb = s["mass_balance"]["error"]

@@ -9,12 +9,15 @@ watches the head at the gauge while it runs (optionally stopping once it has set
 """
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import json
 import math
 import os
 import re
+import resource
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -55,6 +58,16 @@ SETTLE: dict[str, float] = {"window": 2.0, "tol": 5e-4, "t_min": 2.0}
 
 class ParameterError(ValueError):
     """A bad run parameter; the message names the key and the value."""
+
+
+class RunDirError(ParameterError):
+    """A run directory that may not be used (it exists and is not a foam_cases run, or --resume has none)."""
+
+
+MAX_END_TIME = 1e4  # [s] simulated time (the weir settles in 15-20 s)
+MAX_TIME_DIRS = 10_000  # endTime / writeInterval: written time directories
+MAX_NPROCS = 1024
+BYTES_PER_CELL = 4096  # interFoam's fields, matrices and mesh per cell (two phases, PIMPLE), with room
 
 
 def rehbock_head(Q: float, P: float = 2.8, width: float = 0.2, g: float = 9.81) -> float:
@@ -163,16 +176,32 @@ class Parameters:
         """Raise ParameterError naming the key and the value of the first bad one."""
         def bad(key: str, what: str) -> None:
             raise ParameterError(f"{source}: {key}: {what} (got {getattr(self, key)!r})")
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if f.name == "nProcs":
+                continue
+            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)):
+                bad(f.name, "must be a finite number")
         for key in ("Q", "z", "P", "L_res", "t_plate", "x_down", "y_top", "width", "lc", "lc_far",
                     "lc_plate", "rho_water", "nu_water", "rho_air", "nu_air", "g", "endTime",
                     "writeInterval", "probeInterval", "maxCo", "maxAlphaCo", "maxDeltaT", "alphaTol"):
             v = getattr(self, key)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 bad(key, "must be a finite number > 0")
+        for key, hi in (("Q", 100.0), ("z", 1e3), ("P", 1e3), ("L_res", 1e3), ("t_plate", 1.0), ("x_down", 1e3),
+                        ("y_top", 1e3), ("width", 1e3), ("lc", 10.0), ("lc_far", 100.0), ("lc_plate", 10.0),
+                        ("grow", 10.0), ("rho_water", 1e5), ("rho_air", 1e5), ("nu_water", 10.0), ("nu_air", 10.0),
+                        ("sigma", 1e3), ("g", 1e3), ("maxCo", 10.0), ("maxAlphaCo", 10.0), ("maxDeltaT", 10.0),
+                        ("alphaTol", 1.0), ("endTime", MAX_END_TIME)):
+            if getattr(self, key) > hi:
+                bad(key, f"must be <= {hi:g}")
         if not (math.isfinite(self.U0) and abs(self.U0) < 5.0):
             bad("U0", "must be finite and |U0| < 5 m/s")
         if self.sigma < 0:
             bad("sigma", "must be >= 0")
+        if self.endTime / self.writeInterval > MAX_TIME_DIRS:
+            bad("writeInterval", f"endTime / writeInterval = {self.endTime / self.writeInterval:.3g} time "
+                f"directories, more than {MAX_TIME_DIRS:,}")
         if not self.y_down < 0:
             bad("y_down", "must be below the crest (< 0)")
         if self.y_down < -self.P:
@@ -192,13 +221,35 @@ class Parameters:
             bad("lc", f"must resolve the band above the crest (<= y_top/4 = {self.y_top / 4})")
         if not self.grow >= 1.0:
             bad("grow", "must be >= 1")
-        if not (isinstance(self.nProcs, int) and self.nProcs >= 1):
-            bad("nProcs", "must be an integer >= 1")
+        if not (isinstance(self.nProcs, int) and not isinstance(self.nProcs, bool) and 1 <= self.nProcs <= MAX_NPROCS):
+            bad("nProcs", f"must be an integer 1 to {MAX_NPROCS}")
         if self.probeInterval > self.endTime:
             bad("probeInterval", f"must not exceed endTime = {self.endTime}")
+        n = self.cells_estimate()
+        budget = memory_budget()
+        if n * BYTES_PER_CELL > 0.8 * budget or n > 2**31 - 1:
+            bad("lc", f"the mesh would have about {n:.3g} cells (~{n * BYTES_PER_CELL / 2**30:.3g} GiB for "
+                f"interFoam), more than this machine allows ({0.8 * budget / 2**30:.3g} GiB, 80 % of the memory "
+                "or address-space limit): a larger cell size")
+
+    def cells_estimate(self) -> float:
+        """Cells of the graded mesh (measured: 2,829 / 6,049 / 11,304 at lc = 4 / 2 / 1 cm for the paper's
+        domain, about 113 / lc), scaled with the domain's extent and the finest of lc and 2 lc_plate."""
+        ext = (self.L_res + self.x_down + self.P + self.y_top) / 10.3
+        return 125.0 * ext / min(self.lc, 2.0 * self.lc_plate) + 1000.0
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
+
+
+def memory_budget() -> int:
+    """Bytes a run may use: the smaller of the physical memory and the address-space limit."""
+    try:
+        phys = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError):  # pragma: no cover - not Linux
+        phys = 2**40
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    return min(phys, soft) if soft != resource.RLIM_INFINITY else phys
 
 
 def rehbock_start(Q: float, P: float = 2.8, width: float = 0.2, g: float = 9.81) -> dict[str, float]:
@@ -247,27 +298,127 @@ def _env(cwd: Path | None = None) -> dict[str, str]:
     return env
 
 
-def prepare(run_dir: Path, p: Parameters) -> Path:
-    """Validate p, then copy the template into run_dir (replacing an earlier run there) and write its
-    parameter dictionary and geometry. Nothing is created when p is bad."""
+_TOP = re.compile(r"(0|0\.orig|constant|system|Allrun|Allclean|case\.foam|postProcessing|processor\d+|"
+                  r"log\.[A-Za-z0-9_.]+|head\.csv(\.tmp)?|summary\.json(\.tmp)?|sweep_rung\.json(\.tmp)?|"
+                  r"dynamicCode|[0-9][0-9.e+-]*)")
+_CONSTANT = re.compile(r"(g|transportProperties|turbulenceProperties|weir\.geo|weir\.msh|polyMesh|"
+                       r"cellToRegion|[A-Za-z]+Properties)")
+
+
+def is_foam_run(run_dir: Path) -> bool:
+    """True if run_dir is recognisably a foam_cases run: the driver's system/parameters, and nothing at its
+    top level or in constant/ and system/ that a run does not write."""
+    run_dir = Path(run_dir)
+    try:
+        if not run_dir.is_dir() or run_dir.is_symlink():
+            return False
+        head = (run_dir / "system" / "parameters").read_text(errors="replace")[:400]
+        if "weirlab: interFoam" not in head:
+            return False
+        system = {f.name for f in (TEMPLATE / "system").iterdir()}
+        for e in run_dir.iterdir():
+            if e.is_symlink() or not _TOP.fullmatch(e.name):
+                return False
+        for e in (run_dir / "constant").iterdir():
+            if e.is_symlink() or not _CONSTANT.fullmatch(e.name):
+                return False
+        for e in (run_dir / "system").iterdir():
+            if e.is_symlink() or not (e.name in system or e.name.removesuffix(".tmp") in system):
+                return False
+    except OSError:
+        return False
+    return True
+
+
+def prepare(run_dir: Path, p: Parameters, force: bool = False) -> Path:
+    """Validate p, then copy the template into run_dir and write its parameter dictionary and geometry.
+    run_dir must not exist (or be empty); ``force`` replaces an earlier foam_cases run there, and only
+    that. Nothing is created when p is bad or run_dir may not be used."""
     p.validate()
+    run_dir = Path(run_dir)
+    check_run_dir(run_dir, force)
+    if run_dir.exists():
+        shutil.rmtree(run_dir)
+    run_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = run_dir.with_name(f".{run_dir.name}.tmp-{os.getpid()}")
+    try:
+        shutil.copytree(TEMPLATE, tmp)
+        shutil.copy2(GEOMETRY, tmp / "constant" / "weir.geo")
+        (tmp / "system" / "parameters").write_text(parameters_text(p))
+        (tmp / "case.foam").touch()
+        os.rename(tmp, run_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return run_dir
+
+
+def check_run_dir(run_dir: Path, force: bool = False, resume: bool = False) -> str:
+    """What the run would do with run_dir: 'create', 'replace' (force, an earlier foam_cases run) or
+    'resume'; RunDirError when it may not be used."""
     run_dir = Path(run_dir)
     try:
         run_dir.resolve().relative_to(TEMPLATE)
     except ValueError:
         pass
     else:
-        raise ParameterError(f"run directory {run_dir}: inside the template {TEMPLATE}")
-    if run_dir.exists():
-        if not (run_dir / "system" / "parameters").exists():
-            raise ParameterError(f"run directory {run_dir}: exists and is not a foam_cases run; not replacing it")
-        shutil.rmtree(run_dir)
-    run_dir.parent.mkdir(parents=True, exist_ok=True)
-    shutil.copytree(TEMPLATE, run_dir)
-    shutil.copy2(GEOMETRY, run_dir / "constant" / "weir.geo")
-    (run_dir / "system" / "parameters").write_text(parameters_text(p))
-    (run_dir / "case.foam").touch()
+        raise RunDirError(f"run directory {run_dir}: inside the template {TEMPLATE}")
+    if resume:
+        if not is_foam_run(run_dir) or not (run_dir / "constant" / "polyMesh").is_dir():
+            raise RunDirError(f"run directory {run_dir}: --resume: not a meshed foam_cases run")
+        return "resume"
+    if not (run_dir.exists() or run_dir.is_symlink()):
+        return "create"
+    if run_dir.is_dir() and not run_dir.is_symlink() and not any(run_dir.iterdir()):
+        return "create"
+    if not force:
+        raise RunDirError(f"run directory {run_dir}: exists; give another -o, remove it, or --force to replace "
+                          "an earlier foam_cases run there")
+    if not is_foam_run(run_dir):
+        raise RunDirError(f"run directory {run_dir}: exists and is not a foam_cases run (it holds other files); "
+                          "not replacing it")
+    return "replace"
+
+
+def prepare_resume(run_dir: Path, p: Parameters) -> Path:
+    """Make run_dir continue from its latest written time (controlDict startFrom latestTime): the same
+    parameters except endTime and writeInterval, stopAt endTime again, the solver's earlier logs kept
+    under log.<app>.<n>, so Allrun runs it again."""
+    p.validate()
+    run_dir = Path(run_dir)
+    check_run_dir(run_dir, resume=True)
+    old = (run_dir / "system" / "parameters").read_text(errors="replace")
+    skip = re.compile(r"^(endTime|writeInterval)\s")
+    a = [ln for ln in old.splitlines() if not skip.match(ln)]
+    b = [ln for ln in parameters_text(p).splitlines() if not skip.match(ln)]
+    if a != b:
+        diff = next((y for x, y in zip(a, b) if x != y), "?").split()[0]
+        raise RunDirError(f"run directory {run_dir}: --resume: {diff} differs from the run's system/parameters; "
+                          "a resumed run continues with its own parameters (only --t-end may change)")
+    _write_atomic(run_dir / "system" / "parameters", parameters_text(p))
+    cd = run_dir / "system" / "controlDict"
+    _write_atomic(cd, re.sub(r"^stopAt\s+\w+;", "stopAt          endTime;", cd.read_text(), count=1, flags=re.M))
+    for app in ("interFoam", "mpirun", "reconstructPar"):
+        log = run_dir / f"log.{app}"
+        if log.exists():
+            k = 1
+            while (run_dir / f"log.{app}.{k}").exists():
+                k += 1
+            os.rename(log, run_dir / f"log.{app}.{k}")
+    if p.nProcs > 1:  # decomposePar again from the reconstructed latest time
+        for d in run_dir.glob("processor[0-9]*"):
+            shutil.rmtree(d)
+        log = run_dir / "log.decomposePar"
+        if log.exists():
+            os.rename(log, run_dir / "log.decomposePar.1" if not (run_dir / "log.decomposePar.1").exists()
+                      else run_dir / f"log.decomposePar.{time.time_ns()}")
     return run_dir
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
 
 
 # ---------------------------------------------------------------------------------------------- results
@@ -441,7 +592,8 @@ def _violation(hl: dict[str, dict[str, np.ndarray]], tol: float) -> dict | None:
     return min(found, key=lambda v: v["time"]) if found else None
 
 
-def _failure(run_dir: Path, hl: dict[str, dict[str, np.ndarray]], violation: dict | None, tol: float) -> dict:
+def _failure(run_dir: Path, hl: dict[str, dict[str, np.ndarray]], violation: dict | None, tol: float,
+             killed: int | None = None) -> dict:
     """Where and when a failed run stopped: the kind (a health limit of the record, else the solver's own
     error), the application (the newest log.*), its last time and step, the last Courant numbers and
     deltaT, the last recorded max |U| and its cell centre, and a hint."""
@@ -484,6 +636,18 @@ def _failure(run_dir: Path, hl: dict[str, dict[str, np.ndarray]], violation: dic
             out["what"] = f"|U| became {v['value']} at t = {v['time']:.6g} s{where}"
             out["hint"] = "lower maxCo / maxAlphaCo (system/parameters) or refine or smooth the mesh there"
         return out
+    sig = killed if killed is not None else _killed_by(run_dir, last)
+    if sig is not None:
+        name = _signame(sig)
+        out["kind"] = "killed"
+        out["signal"] = name
+        out["what"] = (f"{out['application']} was killed by {name} at t = {out['time']} s (step {out['step']}): "
+                       "stopped from outside, not a numerical failure")
+        oom = " (often the out-of-memory killer)" if sig == signal.SIGKILL else ""
+        out["hint"] = (f"{out['application']} received {name}{oom}; the "
+                       "fields written so far are kept: python -m foam_cases ... --resume RUN continues from the "
+                       "latest written time")
+        return out
     out["kind"] = "solver_error"
     if out["application"] == "interFoam":
         out["hint"] = (f"interFoam stopped at t = {out['time']} s (step {out['step']}); the largest |U| of the "
@@ -492,6 +656,32 @@ def _failure(run_dir: Path, hl: dict[str, dict[str, np.ndarray]], violation: dic
     else:
         out["hint"] = f"{out['application']} failed before or around the solver: see {last.name} and log.Allrun"
     return out
+
+
+def _signame(n: int) -> str:
+    try:
+        return signal.Signals(n).name
+    except ValueError:
+        return f"signal {n}"
+
+
+def _killed_by(run_dir: Path, last_log: Path) -> int | None:
+    """The signal that killed the solver, from Allrun's exit-status line (sh: 128 + signal) or mpirun's
+    report in the solver's log; None if it was not killed."""
+    texts = []
+    for f in (run_dir / "log.Allrun", last_log):
+        try:
+            texts.append(f.read_text(errors="replace")[-20000:])
+        except OSError:
+            pass
+    for t in texts:
+        m = re.search(r"failed \(exit status (\d+)\)", t)
+        if m and 128 < int(m.group(1)) < 160:
+            return int(m.group(1)) - 128
+        m = re.search(r"exited on signal (\d+)", t) or re.search(r"killed by signal (\d+)", t)
+        if m:
+            return int(m.group(1))
+    return None
 
 
 def _time_mean(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> float | None:
@@ -511,8 +701,10 @@ def _cells(run_dir: Path) -> int | None:
     return None
 
 
-def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, status: str) -> dict:
-    """Write RUN/head.csv and RUN/summary.json (atomically) and return the summary."""
+def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, status: str,
+              signal_name: str | None = None, killed: int | None = None) -> dict:
+    """Write RUN/head.csv and RUN/summary.json (atomically) and return the summary. ``signal_name``: the
+    signal that interrupted the driver; ``killed``: the signal that killed the solver's shell."""
     run_dir = Path(run_dir)
     t, h = read_head(run_dir)
     tmp = run_dir / "head.csv.tmp"
@@ -563,8 +755,10 @@ def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, statu
         "status": status,
         "git_commit": _git_commit(),
     }
+    if signal_name:
+        summary["signal"] = signal_name
     if status == "failed":
-        summary["failure"] = _failure(run_dir, hl, violation, p.alphaTol)
+        summary["failure"] = _failure(run_dir, hl, violation, p.alphaTol, killed)
     tmp = run_dir / "summary.json.tmp"
     tmp.write_text(json.dumps(summary, indent=2) + "\n")
     os.replace(tmp, run_dir / "summary.json")
@@ -616,11 +810,30 @@ def _stop_now(run_dir: Path) -> None:
     os.replace(tmp, cd)
 
 
+def _child_setup() -> None:  # pragma: no cover - runs in the child between fork and exec
+    """Allrun's shell: default signal handling, and SIGTERM when the driver dies (PR_SET_PDEATHSIG)."""
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_DFL)
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() == 1:
+        os._exit(1)
+
+
+# Allrun under a shell that stops its whole process group (Allrun, gmsh, interFoam, mpirun and its ranks)
+# when it gets SIGTERM, SIGINT or SIGHUP: from the driver, or from the kernel when the driver dies
+_ALLRUN = 'trap "trap - TERM; kill -TERM 0" TERM INT HUP; ./Allrun & wait $!; exit $?'
+
+
 def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool = True,
-        progress: bool | None = None) -> dict:
-    """Prepare run_dir, mesh and run it (Allrun), stop once settled (if asked), summarize. Returns the
-    summary; status is 'ok', 'failed' or 'interrupted'."""
-    run_dir = prepare(run_dir, p)
+        progress: bool | None = None, force: bool = False, resume: bool = False) -> dict:
+    """Prepare run_dir (fresh; ``force``: replacing an earlier foam_cases run; ``resume``: continuing it from
+    its latest written time), mesh and run it (Allrun), stop once settled (if asked), summarize. Returns the
+    summary; status is 'ok', 'failed' or 'interrupted' (then 'signal' names what stopped it). SIGINT,
+    SIGTERM and SIGHUP stop the solver's process group; the run directory is kept."""
+    run_dir = prepare_resume(run_dir, p) if resume else prepare(run_dir, p, force)
     if progress is None:
         progress = sys.stderr.isatty()
     prog = _Progress(progress, p.endTime)
@@ -628,12 +841,28 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
     t0 = time.monotonic()
     status = "failed"
     stop_requested = False
-    with (run_dir / "log.Allrun").open("w") as log:
-        proc = subprocess.Popen(["./Allrun"], cwd=run_dir, env=_env(run_dir), stdout=log, stderr=subprocess.STDOUT,
-                                start_new_session=True)  # its own process group: stopped as a whole
+    got: list[int] = []
+    with (run_dir / "log.Allrun").open("a" if resume else "w") as log:
+        proc = subprocess.Popen(["sh", "-c", _ALLRUN], cwd=run_dir, env=_env(run_dir), stdout=log,
+                                stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=_child_setup)
+
+        def forward(signum, _frame):
+            got.append(signum)
+            try:
+                os.killpg(proc.pid, signal.SIGTERM if len(got) == 1 else signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+        old = {sig: signal.signal(sig, forward) for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)}
+        t_sig = None
         try:
             while proc.poll() is None:
-                time.sleep(1.0)
+                time.sleep(0.5 if got else 1.0)
+                if got:
+                    t_sig = t_sig or time.monotonic()
+                    if time.monotonic() - t_sig > 30:
+                        os.killpg(proc.pid, signal.SIGKILL)
+                    continue
                 heads.update()
                 if heads.t:
                     prog.show(heads.t[-1], heads.h[-1], "interFoam")
@@ -645,13 +874,16 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
                     if st.settled and heads.t[-1] >= st.t_settled + SETTLE["window"]:
                         _stop_now(run_dir)
                         stop_requested = True
-            status = "ok" if proc.returncode == 0 else "failed"
-        except KeyboardInterrupt:
-            os.killpg(proc.pid, 15)
+            status = "interrupted" if got else ("ok" if proc.returncode == 0 else "failed")
+        finally:
+            for sig, h in old.items():
+                signal.signal(sig, h)
             try:
-                proc.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, 9)
-            status = "interrupted"
+                os.killpg(proc.pid, signal.SIGKILL)  # whatever is left of the group
+            except (ProcessLookupError, PermissionError):
+                pass
+            if proc.returncode is None:
+                proc.wait()
     prog.done()
-    return summarize(run_dir, p, case, time.monotonic() - t0, status)
+    killed = -proc.returncode if proc.returncode is not None and proc.returncode < 0 and not got else None
+    return summarize(run_dir, p, case, time.monotonic() - t0, status, _signame(got[0]) if got else None, killed)
