@@ -21,7 +21,7 @@ SPH_HDR := $(wildcard sph/*.h)
 C_TESTS := $(patsubst tests/c/%.c,build/%,$(wildcard tests/c/test_*.c))
 
 .DEFAULT_GOAL := help
-.PHONY: help setup build test test-c test-py test-slow run-sph run-foam report sweep bench clean
+.PHONY: help setup build test test-c test-py test-slow fuzz run-sph run-foam report sweep bench clean
 
 help:  ## list the targets
 	@awk 'BEGIN{FS=":.*## "} /^[a-z][a-z-]*:.*## /{printf "  make %-10s %s\n", $$1, $$2}' $(MAKEFILE_LIST)
@@ -51,6 +51,9 @@ test-c: $(C_TESTS)  ## C unit tests of the SPH core
 
 test-slow: build .venv/.installed  ## long runs and the extremes (pytest -m slow)
 	$(PY) -m pytest -q -m slow
+
+fuzz: build .venv/.installed  ## every fuzz test: the fast slices and the full runs (-m fuzz; front ends and core)
+	OMP_NUM_THREADS=1 $(PY) -m pytest -q -s -m 'fuzz or not fuzz' $(wildcard tests/test_fuzz_*.py)
 
 run-sph: build/sph .venv/.installed  ## SPH weir run (default: A2, coarse, trimmed domain, until the head settles)
 	$(PY) -m sph weir --case $(CASE) $(if $(strip $(Q)),--Q $(Q)) $(if $(strip $(Z)),--z $(Z)) --dx $(DX) \

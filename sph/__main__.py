@@ -92,6 +92,10 @@ def main(argv: list[str] | None = None) -> int:
             return _run(a)
         if a.cmd == "resolve":
             res = _scene.resolve(_scene.load(a.scene, a.set), a.scene)
+            if not a.out.name or a.out.is_dir():
+                raise RunDirError(f"{a.out}: -o: expected the path of a file to write (scene.json)")
+            if (a.out.exists() or a.out.is_symlink()) and not _is_scene_json(a.out):
+                raise RunDirError(f"{a.out}: -o: exists and is not a scene.json written by sph; not replacing it")
             a.out.parent.mkdir(parents=True, exist_ok=True)
             _scene.write_json(res, a.out)
             return 0
@@ -151,6 +155,8 @@ def _common(p: argparse.ArgumentParser, steady: bool = True) -> None:
                    help="continue the interrupted run RUN from its checkpoint (build/sph RUN/scene.json --resume)")
     p.add_argument("--check", action="store_true",
                    help="validate and resolve the scene, check the run directory, then stop (nothing is written)")
+    p.add_argument("--max-steps", type=_steps, default=None, metavar="N",
+                   help="stop the core after N time steps (a smoke test; the run ends 'completed' early)")
 
 
 class RunDirError(Exception):
@@ -192,6 +198,16 @@ def is_sph_run(run: Path) -> bool:
             except (OSError, ValueError, AttributeError):
                 pass
     return False
+
+
+def _is_scene_json(path: Path) -> bool:
+    """A regular file holding a resolved scene (what ``resolve`` may replace)."""
+    try:
+        if path.is_symlink() or not path.is_file() or path.stat().st_size > 2**28:
+            return False
+        return str(json.loads(path.read_text()).get("format", "")).startswith(_scene.FORMAT)
+    except (OSError, ValueError, AttributeError):
+        return False
 
 
 def run_name_ok(name: str) -> bool:
@@ -369,7 +385,12 @@ def _run(a: argparse.Namespace) -> int:
     if a.check:
         _check_only(run, a.force, a.resume is not None, res)
         return 0
-    return execute(res, run, a.threads, a.quiet, scene_path=a.scene, force=a.force, resume=a.resume is not None)
+    return execute(res, run, a.threads, a.quiet, scene_path=a.scene, force=a.force, resume=a.resume is not None,
+                   extra=_max_steps(a))
+
+
+def _max_steps(a: argparse.Namespace) -> list[str]:
+    return ["--max-steps", str(a.max_steps)] if a.max_steps is not None else []
 
 
 def _check_only(run: Path, force: bool, resume: bool, res: dict) -> None:
@@ -425,7 +446,8 @@ def _weir(a: argparse.Namespace) -> int:
         _check_only(run, a.force, a.resume is not None, res)
         return 0
     t0 = time.time()
-    rc = execute(res, run, a.threads, a.quiet, scene_path=a.scene, force=a.force, resume=a.resume is not None)
+    rc = execute(res, run, a.threads, a.quiet, scene_path=a.scene, force=a.force, resume=a.resume is not None,
+                 extra=_max_steps(a))
     wall = time.time() - t0
     if rc > 128:
         return rc

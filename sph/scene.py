@@ -89,7 +89,7 @@ def _show(v: Any, limit: int = 120) -> str:
         if isinstance(x, bool):
             return put("true" if x else "false")
         if isinstance(x, int):
-            t = str(x) if x.bit_length() < 400 else f"<integer of {len(hex(x)) - 2} hex digits>"
+            t = str(x) if x.bit_length() < 400 else f"<an integer of about {int(x.bit_length() * 0.30103) + 1} digits>"
             return put(t)
         if isinstance(x, float):
             return put(json.dumps(x) if math.isfinite(x) else ("nan" if x != x else ("inf" if x > 0 else "-inf")))
@@ -552,8 +552,8 @@ def _len2(a, b) -> float:
 def _self_crossing(p: list[list[float]], closed: bool) -> str:
     """'' if the polyline/polygon is simple, else which segments meet (the first pair i < j).
 
-    Adjacent segments are tested one by one (a fold back); all other pairs in blocks with numpy, after a
-    bounding-box filter: a few ms for the 4,096 vertices allowed."""
+    Adjacent segments are tested one by one (a fold back); the other pairs whose x-ranges overlap (a sweep
+    over the segments sorted by their left end) with numpy: about a second for 100,000 vertices."""
     import numpy as np  # noqa: PLC0415
 
     segs = list(zip(p, p[1:])) + ([(p[-1], p[0])] if closed else [])
@@ -568,7 +568,6 @@ def _self_crossing(p: list[list[float]], closed: bool) -> str:
     a = np.array([s_[0] for s_ in segs], dtype=float)
     b = np.array([s_[1] for s_ in segs], dtype=float)
     lo, hi = np.minimum(a, b), np.maximum(a, b)
-    idx = np.arange(n)
 
     def cross(o, u, w):
         return (u[..., 0] - o[..., 0]) * (w[..., 1] - o[..., 1]) - (u[..., 1] - o[..., 1]) * (w[..., 0] - o[..., 0])
@@ -578,28 +577,40 @@ def _self_crossing(p: list[list[float]], closed: bool) -> str:
                 & (np.minimum(q0[..., 1], q1[..., 1]) <= r[..., 1])
                 & (r[..., 1] <= np.maximum(q0[..., 1], q1[..., 1])))
 
-    block = max(1, 2**20 // max(n, 1))
-    for i0 in range(0, n, block):
-        if first is not None and first[0] < i0:
-            break
-        I = idx[i0:i0 + block, None]
-        J = idx[None, :]
-        m = (J > I + 1) & ~((I == 0) & (J == n - 1) if closed else False)
-        m &= (lo[I, 0] <= hi[J, 0]) & (lo[J, 0] <= hi[I, 0]) & (lo[I, 1] <= hi[J, 1]) & (lo[J, 1] <= hi[I, 1])
-        ii, jj = np.nonzero(m)
+    # sweep in x: the candidates of segment i are the segments whose x-range starts inside its own
+    order = np.argsort(lo[:, 0], kind="stable")
+    xs = lo[order, 0]
+    pos = np.arange(n)
+    end = np.searchsorted(xs, hi[order, 0], side="right")
+    count = end - (pos + 1)
+    count[count < 0] = 0
+    chunk = 2**21
+    starts = np.concatenate([[0], np.cumsum(count)])
+    total = int(starts[-1])
+    k0 = 0
+    while k0 < total:
+        k1 = min(total, k0 + chunk)
+        kk = np.arange(k0, k1)
+        row = np.searchsorted(starts, kk, side="right") - 1  # which sorted segment each candidate belongs to
+        col = row + 1 + (kk - starts[row])
+        I, J = order[row], order[col]
+        I, J = np.minimum(I, J), np.maximum(I, J)
+        m = (J > I + 1) & ~((I == 0) & (J == n - 1)) if closed else (J > I + 1)
+        m &= (lo[I, 1] <= hi[J, 1]) & (lo[J, 1] <= hi[I, 1])
+        ii, jj = I[m], J[m]
+        k0 = k1
         if ii.size == 0:
             continue
-        ii = ii + i0
         A, B, C, D = a[ii], b[ii], a[jj], b[jj]
         d1, d2, d3, d4 = cross(C, D, A), cross(C, D, B), cross(A, B, C), cross(A, B, D)
         hit = (d1 * d2 < 0) & (d3 * d4 < 0)
         hit |= ((d1 == 0) & on(C, D, A)) | ((d2 == 0) & on(C, D, B)) | ((d3 == 0) & on(A, B, C)) | \
                ((d4 == 0) & on(A, B, D))
-        k = np.flatnonzero(hit)
-        if k.size:
-            cand = (int(ii[k[0]]), int(jj[k[0]]))  # row-major: the smallest (i, j) of this block
+        if hit.any():
+            hi_i, hj = ii[hit], jj[hit]
+            best = np.lexsort((hj, hi_i))[0]
+            cand = (int(hi_i[best]), int(hj[best]))
             first = min(first, cand) if first else cand
-            break
     return f"segment {first[0]} and segment {first[1]}" if first else ""
 
 

@@ -1,0 +1,60 @@
+"""Fuzzing the front ends: hostile scenes (structure-aware mutations of sph/scenes/*.toml and byte-level
+ones) through ``python -m sph run``, and hostile arguments for the three CLIs (sph, compare, foam_cases
+with --check: interFoam is never started). Each case runs with a timeout and a 4 GiB address-space cap
+(tests/fuzz/runner.py). The fast slice runs in ``make test``; the full run is ``make fuzz`` (-m fuzz).
+
+Target: no traceback, no signal, no hang, and every exit 2 names the file and the key."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from fuzz.generate import Case, cases, dumps, real_scenes  # noqa: E402
+from fuzz.runner import BAD, Runner, report, tally  # noqa: E402
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def runner(tmp_path_factory):
+    if not (REPO / "build" / "sph").is_file():
+        pytest.skip("the SPH core is not built (make build/sph)")
+    return Runner(tmp_path_factory.mktemp("fuzz"))
+
+
+def _run_all(runner: Runner, cs: list[Case], title: str) -> None:
+    out = [runner.run(c) for c in cs]
+    text = report(out, title)
+    print("\n" + text)
+    c = tally(out)
+    assert sum(c.values()) == len(cs)
+    assert not any(c.get(k) for k in BAD), text
+
+
+def test_generator_is_deterministic_and_covers_every_target():
+    a, b = cases(400, seed=7), cases(400, seed=7)
+    assert [(x.target, x.argv, x.scene) for x in a] == [(x.target, x.argv, x.scene) for x in b]
+    assert {x.target for x in a} == {"sph", "compare", "foam"}
+    assert sum(x.scene is not None and b"[weir]" in x.scene for x in a) > 5  # the weir scene too
+
+
+def test_the_toml_writer_round_trips_the_real_scenes():
+    import tomllib
+
+    for name, d in real_scenes().items():
+        assert tomllib.loads(dumps(d)) == d, name
+
+
+def test_fuzz_slice(runner):
+    """The fast deterministic slice: 320 cases."""
+    _run_all(runner, cases(320, seed=12), "fuzz slice (seed 12)")
+
+
+@pytest.mark.fuzz
+def test_fuzz_full(runner):
+    """The full run: 5,000 cases of another seed."""
+    _run_all(runner, cases(5000, seed=2026), "fuzz full (seed 2026)")
