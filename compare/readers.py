@@ -288,16 +288,18 @@ def _tables(d: dict, key: str, where: Path) -> list[dict]:
 
 
 def _cut_warning(warnings: list[str], summary: dict, t: np.ndarray, what: str, t_key: str) -> None:
-    """Say it when the gauge record ends well before the time the run's summary says it reached."""
+    """Say it when the gauge record ends well before the time the run's summary (or its last snapshot)
+    says it reached."""
     try:
-        t_run = float(summary.get(t_key))
+        t_run = float(summary.get(t_key if t_key in summary else "t"))
     except (TypeError, ValueError):
         return
     dt = float(np.median(np.diff(t))) if t.size > 2 else 0.0
     t_last = float(t[-1]) if t.size else 0.0
     if math.isfinite(t_run) and t_run - t_last > max(3 * dt, 1e-6 * max(t_run, 1.0)):
+        src = f"summary.json {t_key}" if t_key in summary else t_key
         warnings.append(f"{what} ends at t = {t_last:.4g} s but the run reached t = {t_run:.4g} s "
-                        f"(summary.json {t_key}): the record is cut, scored as far as it goes")
+                        f"({src}): the record is cut, scored as far as it goes")
 
 
 def _read_sph(path: Path) -> Run:
@@ -320,8 +322,9 @@ def _read_sph(path: Path) -> Run:
         Q = sum(qs) * FLUME_WIDTH if qs else None  # q per unit width [m^2/s] -> Q over the flume [m^3/s]
     probe = _table(_table(scene, "run", path / "scene.json"), "steady", path / "scene.json").get("probe", "head")
     t, y = _csv(path / "probes.csv", str(probe), warnings)
-    _cut_warning(warnings, summary, t, "probes.csv", "t")
     times, files = _pvd(path / "series.pvd")
+    _cut_warning(warnings, summary if "t" in summary else {"t": float(times[-1]) if times.size else None}, t,
+                 "probes.csv", "t" if "t" in summary else "the last snapshot's time")
     # weir height: the crest (y = 0) above the lowest wall point (the reservoir floor)
     ys = []
     for k, w in enumerate(_tables(scene, "walls", path / "scene.json")):
