@@ -120,6 +120,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 MAX_THREADS = 1024
+MAX_SCENE_PATH = 4032  # [bytes] longest RUN/scene.json path the core accepts
 
 
 def _steps(v: str) -> int:
@@ -310,6 +311,10 @@ def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: 
     the scene before writing anything else."""
     if not CORE.is_file():
         raise SceneError(scene_path, "-", "the SPH core is not built: run make build/sph", str(CORE))
+    _scene.check_limits(res, scene_path, threads)  # the memory per particle grows with the threads
+    if len(os.fsencode(str(run / "scene.json"))) > MAX_SCENE_PATH:
+        raise RunDirError(f"{run}: -o: the path is longer than the core accepts ({MAX_SCENE_PATH} bytes with "
+                          "/scene.json)")
     if resume:
         _check_resume(run, res)
         did = "resumed"

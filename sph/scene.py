@@ -27,13 +27,10 @@ FORMAT = "weirlab-sph-scene/1"
 MAX_PROBES = 16  # the core's limit (SPH_MAX_PROBES)
 MAX_NAME = 63  # longest name the core keeps (SPH_MAX_NAME - 1)
 MAX_SCENE_BYTES = 16 * 2**20  # a scene file is text of a few kB: refuse anything larger than 16 MiB
-MAX_VERTICES = 4096  # per wall polyline or fluid polygon
+MAX_VERTICES = 100_000  # per wall polyline or fluid polygon (the crossing check: about a second)
 COORD_MAX = 1.0e5  # [m] |coordinate| limit of every point, level and station
-MAX_PROBE_ROWS = 10_000_000  # t_end / probe_interval: rows of probes.csv
-MAX_SNAPSHOTS = 100_000  # t_end / snapshot_interval: files in snapshots/
-BYTES_PER_PARTICLE = 600  # the core's particle arrays (two copies: state + sort scratch) with growth room
-BYTES_PER_CELL = 8  # the core's cell list (start + count per cell)
-MAX_PARTICLES = 2**31 - 1  # the core indexes particles with int
+MAX_PROBE_ROWS = 100_000_000  # t_end / probe_interval: rows of probes.csv (the core's limit)
+MAX_SNAPSHOTS = 1_000_000  # t_end / snapshot_interval: files in snapshots/ (the core's limit)
 NAME_RE = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+=-]*")  # run, region, wall, inlet, outlet and probe names
 REPO = Path(__file__).resolve().parent.parent  # repository root: relative geometry paths start here
 
@@ -747,36 +744,125 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
 
 
 def memory_budget() -> int:
-    """Bytes a run may use: the smaller of the physical memory and the address-space limit."""
+    """Bytes the core may use: the smallest of the physical memory, RLIMIT_AS and RLIMIT_DATA (as the core
+    reckons it, sph/limits.c)."""
     try:
-        phys = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+        mem = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError):  # pragma: no cover - not Linux
-        phys = 2**40
-    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
-    return min(phys, soft) if soft != resource.RLIM_INFINITY else phys
+        mem = 2**50
+    for lim in (resource.RLIMIT_AS, resource.RLIMIT_DATA):
+        soft, _ = resource.getrlimit(lim)
+        if soft != resource.RLIM_INFINITY:
+            mem = min(mem, soft)
+    return mem
+
+
+def bytes_per_particle(threads: int = 1) -> float:
+    """The core's memory per particle (sph/limits.c): two particle sets of 21 doubles + kind, inlet, id,
+    cell, capacity doubling, the per-thread pair accumulators, the snapshot buffers."""
+    return 2.0 * (2.0 * (21 * 8 + 1 + 1 + 8 + 4) + 32.0 * max(threads, 1)) + 48.0
 
 
 def estimate(res: dict) -> dict[str, float]:
-    """What the core will allocate for a resolved scene: particles (fluid lattice from the areas, wall and
-    inlet-buffer particles from the lengths), cells of the cell list, time steps, and bytes."""
-    num = res["numerics"]
+    """What the core will allocate and do for a resolved scene, the upper bounds of the core's own check
+    (sph/limits.c, same rules): particles (fluid lattice of each polygon's bounding box, wall samples per
+    segment and layer, inlet buffers, the inflow over t_end as if nothing left), cells of the grid over
+    the domain and the geometry, vertices, set-up work (point-in-polygon tests), time steps."""
+    num, phys = res["numerics"], res["physics"]
     dx = num["dx"]
     h = num["h_over_dx"] * dx
-    n_fluid = sum(abs(_area(f["polygon"])) for f in res["fluid"]) / dx**2
-    wall_len = sum(math.dist(a, b) for w in res["walls"] for a, b in zip(w["polyline"], w["polyline"][1:]))
-    n_wall = wall_len / (0.5 * dx) if num["boundary"] == "repulsive" else wall_len / dx * math.ceil(2 * h / dx)
-    layers = math.ceil((2 * h + dx) / dx) + 1
-    n_in = sum(math.dist(i["p0"], i["p1"]) / dx * layers for i in res["inlets"])
-    pts = [p for f in res["fluid"] for p in f["polygon"]] + [p for w in res["walls"] for p in w["polyline"]]
-    pts += [p for i in res["inlets"] for p in (i["p0"], i["p1"])]
+    size = 2.0 * h * 1.05
+    dyn = num["boundary"] == "dynamic"
+    wl_layers = math.ceil(2.0 * h / dx) if dyn else 1.0
+    wl_ds = dx if dyn else 0.5 * dx
+    in_layers = math.ceil(2.0 * h / dx) + 1.0
     d = res["domain"]
-    x0, x1 = min([d[0]] + [p[0] for p in pts]), max([d[2]] + [p[0] for p in pts])
-    y0, y1 = min([d[1]] + [p[1] for p in pts]), max([d[3]] + [p[1] for p in pts])
-    size = 2.1 * h
-    cells = (math.ceil((x1 - x0) / size) + 3) * (math.ceil((y1 - y0) / size) + 3)
-    n = n_fluid + n_wall + n_in
-    return {"particles": n, "fluid": n_fluid, "cells": float(cells),
-            "bytes": n * BYTES_PER_PARTICLE + cells * BYTES_PER_CELL}
+    bx0, by0, bx1, by1 = d
+    verts = fluid = work = walls = buffers = inflow = 0.0
+    for f in res["fluid"]:
+        xs, ys = [p[0] for p in f["polygon"]], [p[1] for p in f["polygon"]]
+        cand = (math.floor((max(xs) - min(xs)) / dx + 1e-9) + 1.0) * (math.floor((max(ys) - min(ys)) / dx + 1e-9) + 1.0)
+        fluid += cand
+        work += cand * len(xs)
+        verts += len(xs)
+        bx0, by0, bx1, by1 = min(bx0, min(xs)), min(by0, min(ys)), max(bx1, max(xs)), max(by1, max(ys))
+    wall_off = 2.0 * (0.5 * dx + wl_layers * dx) + size
+    samples = 0.0
+    for w in res["walls"]:
+        line = w["polyline"]
+        verts += len(line)
+        for x, y in line:
+            bx0, by0, bx1, by1 = min(bx0, x - wall_off), min(by0, y - wall_off), max(bx1, x + wall_off), max(by1, y + wall_off)
+        for a, b in zip(line, line[1:]):
+            L = math.dist(a, b)
+            walls += wl_layers * (math.floor((L + 4.0 * wall_off) / wl_ds + 0.5) + 2.0)
+            samples += math.ceil(L / (0.25 * dx)) + 1.0
+    work += samples * sum(len(f["polygon"]) for f in res["fluid"])
+    for i in res["inlets"]:
+        L = math.dist(i["p0"], i["p1"])
+        buffers += in_layers * (math.floor(L / dx + 0.5) + 1.0)
+        inflow += i["q"] * res["run"]["t_end"] / (dx * dx)
+        back = (in_layers + 1.0) * dx + size
+        xs, ys = (i["p0"][0], i["p1"][0]), (i["p0"][1], i["p1"][1])
+        bx0, bx1 = min(bx0, min(xs) - back), max(bx1, max(xs) + back)
+        by0, by1 = min(by0, min(ys) - back), max(by1, max(ys) + back)
+    cells = (math.ceil((bx1 - bx0) / size) + 4.0) * (math.ceil((by1 - by0) / size) + 4.0)
+    g = math.hypot(*phys["gravity"])
+    H = max([0.0] + [f["free_surface"] - min(p[1] for p in f["polygon"]) for f in res["fluid"]]
+            + [i["free_surface"] - min(i["p0"][1], i["p1"][1]) for i in res["inlets"]])
+    c0 = phys["c0"] if phys["c0"] > 0 else 10.0 * max(phys["c0_vmax"], math.sqrt(2.0 * g * H))
+    steps = res["run"]["t_end"] / (num["cfl"] * h / c0) if c0 > 0 else 0.0
+    return {"particles": fluid + walls + buffers + inflow, "fixed": fluid + walls + buffers, "fluid": fluid,
+            "walls": walls, "buffers": buffers, "inflow": inflow, "cells": cells, "vertices": verts,
+            "work": work, "steps": steps, "c0": c0, "extent": (bx1 - bx0, by1 - by0), "cell_size": size}
+
+
+# the core's limits (sph/sph.h)
+LIMIT_PARTICLES = 1e9
+LIMIT_CELLS = 1e9
+LIMIT_VERTICES = 1e7
+LIMIT_SETUP_WORK = 1e11
+LIMIT_STEPS = 1e9
+MAX_INLETS = 127
+MAX_OUTLETS = 1000
+GRAVITY_MAX = 1e4  # [m/s^2] |g|
+FIXED_COLUMNS = ("t", "step", "dt", "n_fluid", "n_injected", "n_removed", "n_lost", "ekin", "vmax", "rho_err",
+                 "energy")
+
+
+def check_limits(res: dict, src: str | os.PathLike = "<scene>", threads: int = 1) -> dict[str, float]:
+    """Refuse (SceneError naming the scene file) a job that cannot fit in memory or would not end: the
+    core's limits (sph/limits.c) with the estimate in the message. Returns the estimate."""
+    src = Path(src)
+    e = estimate(res)
+    avail = 0.8 * memory_budget()
+    bpp = bytes_per_particle(threads)
+    mem = e["particles"] * bpp
+    dx, t_end = res["numerics"]["dx"], res["run"]["t_end"]
+    if e["vertices"] > LIMIT_VERTICES:
+        raise SceneError(src, "walls", f"the fluid polygons and wall polylines have {e['vertices']:.0f} vertices, "
+                         f"more than {LIMIT_VERTICES:.0e}", e["vertices"])
+    if e["particles"] > LIMIT_PARTICLES or mem > avail:
+        by_time = e["fixed"] <= LIMIT_PARTICLES and e["fixed"] * bpp <= avail
+        raise SceneError(src, "run.t_end" if by_time else "numerics.dx",
+                         f"the scene needs up to {e['particles']:.3g} particles (fluid lattice {e['fluid']:.3g}, "
+                         f"walls {e['walls']:.3g}, inlet buffers {e['buffers']:.3g}, inflow over run.t_end "
+                         f"{e['inflow']:.3g}) and about {_gib(mem)} of memory on {threads} thread(s); this machine "
+                         f"allows {_gib(avail)} (80 % of the memory or address-space limit) and at most "
+                         f"{LIMIT_PARTICLES:.0e} particles", t_end if by_time else dx)
+    cmem = e["cells"] * 21.0
+    if e["cells"] > LIMIT_CELLS or mem + cmem > avail:
+        raise SceneError(src, "domain", f"the cell grid over the domain and the geometry ({e['extent'][0]:.4g} x "
+                         f"{e['extent'][1]:.4g} m, cells of {e['cell_size']:.3g} m) needs {e['cells']:.3g} cells "
+                         f"({_gib(cmem)}); the limit is {LIMIT_CELLS:.0e} cells and {_gib(avail)} with the "
+                         "particles: shrink the domain or raise numerics.dx", res["domain"])
+    if e["work"] > LIMIT_SETUP_WORK:
+        raise SceneError(src, "fluid", f"setting up the lattice takes about {e['work']:.3g} point-in-polygon tests, "
+                         f"more than {LIMIT_SETUP_WORK:.0e}: simplify the polygons or raise numerics.dx", dx)
+    if e["steps"] > LIMIT_STEPS:
+        raise SceneError(src, "run.t_end", f"the run needs at least {e['steps']:.3g} time steps (dt <= cfl h / c0 "
+                         f"with c0 = {e['c0']:.3g} m/s), more than {LIMIT_STEPS:.0e}", t_end)
+    return e
 
 
 def _gib(b: float) -> str:
@@ -790,13 +876,16 @@ def check_resolved(res: dict, src: str | os.PathLike = "<scene>", weir: bool = F
     src = Path(src)
     num, phys = res["numerics"], res["physics"]
     dx = num["dx"]
-    e = estimate(res)
-    budget = memory_budget()
-    if e["particles"] > MAX_PARTICLES or e["cells"] > MAX_PARTICLES or e["bytes"] > 0.8 * budget:
-        raise SceneError(src, "numerics.dx", f"the scene needs about {e['particles']:.3g} particles and "
-                         f"{e['cells']:.3g} cells (~{_gib(e['bytes'])}), more than this machine allows ("
-                         f"{_gib(0.8 * budget)}, 80 % of the memory or address-space limit, and at most "
-                         f"{MAX_PARTICLES:.3g} of each): a larger dx or a smaller domain", dx)
+    if math.hypot(*phys["gravity"]) > GRAVITY_MAX:
+        raise SceneError(src, "physics.gravity", f"|g| must be at most {GRAVITY_MAX:g} m/s^2", phys["gravity"])
+    for key, n_max in (("inlets", MAX_INLETS), ("outlets", MAX_OUTLETS)):
+        if len(res[key]) > n_max:
+            raise SceneError(src, key, f"at most {n_max}", f"{len(res[key])} {key}")
+    for i, p in enumerate(res["probes"]):
+        if p["name"] in FIXED_COLUMNS:
+            raise SceneError(src, f"probes[{i}].name", "is the name of a fixed probes.csv column ("
+                             + ", ".join(FIXED_COLUMNS) + ")", p["name"])
+    check_limits(res, src)
     fkey = (lambda i, k: "weir.geometry") if weir else (lambda i, k: f"fluid[{i}].{k}")
     for i, f in enumerate(res["fluid"]):
         lo = min(p[1] for p in f["polygon"])

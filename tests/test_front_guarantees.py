@@ -119,9 +119,16 @@ def test_hostile_values_stop_at_input_naming_the_file_and_key(tmp_path, capsys, 
     assert not (tmp_path / "run").exists()
 
 
-def test_the_size_limit_gives_the_estimate():
-    with pytest.raises(S.SceneError, match=r"about [0-9.e+]+ particles and [0-9.e+]+ cells \(~[0-9.e+]+ GiB\)"):
-        S.resolve(S.load(DAMBREAK, ["numerics.dx=1e-5"]), DAMBREAK)
+@pytest.mark.parametrize("overrides,key,what", [
+    (["numerics.dx=1e-5"], "numerics.dx", r"needs up to 5e\+09 particles \(fluid lattice 5e\+09.*GiB of memory"),
+    (["domain=[-1e5, -1e5, 1e5, 1e5]", "numerics.dx=0.01"], "domain", r"needs [0-9.e+]+ cells"),
+    (["run.t_end=1e6", "run.snapshot_interval=10", "run.probe_interval=10"], "run.t_end", r"at least [0-9.e+]+ time steps"),
+    (['inlets=[{p0 = [0.5, 0.0], p1 = [0.5, 1.0], q = 1e4}]', "run.t_end=1e4", "run.snapshot_interval=1",
+      "run.probe_interval=1", "physics.c0=1.0"], "run.t_end", r"inflow over run.t_end 2.5e\+11"),
+])
+def test_size_limits_refuse_before_anything_is_allocated_with_the_estimate(overrides, key, what):
+    with pytest.raises(S.SceneError, match=rf"{DAMBREAK}: {key}: .*{what}"):
+        S.resolve(S.load(DAMBREAK, overrides), DAMBREAK)
 
 
 def test_dev_zero_and_a_directory_are_not_scenes(capsys):
@@ -353,3 +360,30 @@ def test_a_killed_interfoam_is_reported_as_killed_not_as_a_numerical_failure(tmp
     assert f["kind"] == "killed" and f["signal"] == "SIGKILL" and "maxCo" not in f["hint"]
     (run / "log.Allrun").write_text("Running interFoam\ninterFoam failed (exit status 1): see log.interFoam\n")
     assert FC._failure(run, {}, None, 0.01)["kind"] == "solver_error"
+
+
+@needs_core
+def test_an_interrupted_run_resumes_to_the_end_and_compare_reads_it_as_one(tmp_path):
+    from compare.readers import read_run
+
+    run = tmp_path / "r"
+    p = subprocess.Popen([sys.executable, "-m", "sph", "run", str(DAMBREAK), "-o", str(run), "--threads", "1",
+                          "--quiet", "--set", "run.t_end=0.4"], cwd=REPO, env=ENV, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 60:
+        probes = run / "probes.csv"
+        if probes.exists() and probes.read_text().count("\n") > 10:
+            break
+        time.sleep(0.05)
+    p.send_signal(signal.SIGTERM)
+    p.communicate(timeout=60)
+    assert p.returncode == 128 + signal.SIGTERM
+    s = json.loads((run / "summary.json").read_text())
+    assert s["status"] == "interrupted" and (run / "checkpoint.bin").is_file()
+    r = _sph("run", str(DAMBREAK), "--resume", str(run), "--threads", "1", "--quiet", "--set", "run.t_end=0.4")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((run / "summary.json").read_text())
+    assert s["status"] == "completed" and s["resumed"]["times"] == 1 and s["t"] >= 0.4 - 1e-9
+    rr = read_run(run)
+    assert not rr.warnings and (rr.probe_t[1:] > rr.probe_t[:-1]).all() and rr.probe_t[-1] >= 0.39
