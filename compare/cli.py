@@ -101,6 +101,9 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:
         print(f"compare: {exc.filename or args.out}: cannot write ({exc.strerror or exc})", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(f"compare: interrupted; {args.out} is as it was", file=sys.stderr)
+        return 130
     for s in rep.scores:
         refs = ", ".join(f"{r['name']} {100 * r['rel_error']:+.1f}%" for r in s.head_refs[:4])
         up = f"{s.upper.rms:.4f}" if s.upper else "-"

@@ -112,8 +112,11 @@ def main(argv: list[str] | None = None) -> int:
         print(e if str(e).startswith("foam_cases") else f"foam_cases: {e}", file=sys.stderr)
         return 2
     except OSError as e:
-        print(f"foam_cases: {e.filename or out}: cannot write ({e.strerror or e})", file=sys.stderr)
+        print(f"foam_cases: {e.filename or args.output or args.resume}: cannot write ({e.strerror or e})", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # before interFoam started (run() handles it once the solver runs)
+        print("foam_cases: interrupted before the run started", file=sys.stderr)
+        return 130
     if s.get("signal"):
         sig = getattr(signal, s["signal"], signal.SIGTERM)
         print(f"foam_cases: {out}: {s['signal']} received: stopped interFoam; the run is kept (status "

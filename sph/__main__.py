@@ -116,6 +116,12 @@ def main(argv: list[str] | None = None) -> int:
         where = f"{e.filename}: " if e.filename else ""
         print(f"sph: {where}cannot write ({e.strerror or e})", file=sys.stderr)
         return 1
+    except MemoryError:
+        print("sph: out of memory while preparing the run (the address-space limit?)", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:  # Ctrl-C before the core started (the core's own run forwards it instead)
+        print("sph: interrupted before the run started", file=sys.stderr)
+        return 128 + signal.SIGINT
     return 1  # pragma: no cover
 
 

@@ -944,6 +944,7 @@ def check_resolved(res: dict, src: str | os.PathLike = "<scene>", weir: bool = F
 
 
 _WORK = 5e7  # largest point x edge count of the vectorised geometry checks (a few tenths of a second)
+_POINTS = 2e6  # largest lattice built here (a few arrays of 16 MB)
 
 
 def _is_box(poly) -> bool:
@@ -967,7 +968,7 @@ def _lattice(poly, dx: float):
     ny = int(math.floor((max(ys) - min(ys)) / dx + 1e-9))
     if nx <= 0 or ny <= 0:
         return np.zeros((0, 2))
-    if float(nx) * ny * len(poly) > _WORK:
+    if float(nx) * ny > _POINTS or float(nx) * ny * len(poly) > _WORK:
         return None
     gx = min(xs) + (np.arange(nx) + 0.5) * dx
     gy = min(ys) + (np.arange(ny) + 0.5) * dx
@@ -1005,6 +1006,7 @@ def _deep_inside(poly, pts, margin: float, strict: bool = False):
     if pts is None or len(pts) == 0:
         return None
     step = max(1, int(len(pts) * len(poly) / _WORK) + 1) if len(pts) * len(poly) > _WORK else 1
+    step = max(step, int(len(pts) / _POINTS) + 1)
     sub = pts[::step]
     ins, dist = _inside_dist(poly, sub)
     ok = ins & ((dist > margin) if strict else (dist >= margin))

@@ -33,9 +33,9 @@ from pathlib import Path
 from .generate import REPO, Case
 
 CLASSES = ("clean", "core", "ran", "unnamed", "traceback", "signal", "hang")
-BAD = ("unnamed", "traceback", "signal", "hang")
+BAD = ("core", "unnamed", "traceback", "signal", "hang")  # the targets: none of these
 AS_CAP = 4 * 2**30  # [bytes] address space of each case (and of the core it starts)
-TIMEOUT_S = 20.0
+TIMEOUT_S = 60.0  # [s] an accepted case sets up its particles and runs 3 steps: seconds
 _TRACEBACK_RC = 99
 _KEY = re.compile(r"(-|[A-Za-z_][A-Za-z0-9_.\[\]*+-]*)")
 
