@@ -55,7 +55,8 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    for key, v, hi in (("--cell", args.cell, 10.0), ("--t-end", args.t_end, MAX_END_TIME), ("--L-res", args.L_res, 1e3)):
+    for key, v, hi in (("--cell", args.cell, 10.0), ("--t-end", args.t_end, MAX_END_TIME),
+                       ("--L-res", args.L_res, 1e3)):
         if not (math.isfinite(v) and 0 < v <= hi):
             print(f"foam_cases: {key}: must be a finite number > 0 and <= {hi:g} (got {v})", file=sys.stderr)
             return 2
@@ -112,7 +113,8 @@ def main(argv: list[str] | None = None) -> int:
         print(e if str(e).startswith("foam_cases") else f"foam_cases: {e}", file=sys.stderr)
         return 2
     except OSError as e:
-        print(f"foam_cases: {e.filename or args.output or args.resume}: cannot write ({e.strerror or e})", file=sys.stderr)
+        where = e.filename or args.output or args.resume
+        print(f"foam_cases: {where}: cannot write ({e.strerror or e})", file=sys.stderr)
         return 1
     except KeyboardInterrupt:  # before interFoam started (run() handles it once the solver runs)
         print("foam_cases: interrupted before the run started", file=sys.stderr)

@@ -792,7 +792,8 @@ def estimate(res: dict) -> dict[str, float]:
         line = w["polyline"]
         verts += len(line)
         for x, y in line:
-            bx0, by0, bx1, by1 = min(bx0, x - wall_off), min(by0, y - wall_off), max(bx1, x + wall_off), max(by1, y + wall_off)
+            bx0, by0 = min(bx0, x - wall_off), min(by0, y - wall_off)
+            bx1, by1 = max(bx1, x + wall_off), max(by1, y + wall_off)
         for a, b in zip(line, line[1:]):
             L = math.dist(a, b)
             walls += wl_layers * (math.floor((L + 4.0 * wall_off) / wl_ds + 0.5) + 2.0)

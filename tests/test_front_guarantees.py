@@ -122,7 +122,8 @@ def test_hostile_values_stop_at_input_naming_the_file_and_key(tmp_path, capsys, 
 @pytest.mark.parametrize("overrides,key,what", [
     (["numerics.dx=1e-5"], "numerics.dx", r"needs up to 5e\+09 particles \(fluid lattice 5e\+09.*GiB of memory"),
     (["domain=[-1e5, -1e5, 1e5, 1e5]", "numerics.dx=0.01"], "domain", r"needs [0-9.e+]+ cells"),
-    (["run.t_end=1e6", "run.snapshot_interval=10", "run.probe_interval=10"], "run.t_end", r"at least [0-9.e+]+ time steps"),
+    (["run.t_end=1e6", "run.snapshot_interval=10", "run.probe_interval=10"], "run.t_end",
+     r"at least [0-9.e+]+ time steps"),
     (['inlets=[{p0 = [0.5, 0.0], p1 = [0.5, 1.0], q = 1e4}]', "run.t_end=1e4", "run.snapshot_interval=1",
       "run.probe_interval=1", "physics.c0=1.0"], "run.t_end", r"inflow over run.t_end 2.5e\+11"),
 ])
