@@ -32,7 +32,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 # what a report directory holds (compare/report.py): anything else in an existing -o refuses it
-_REPORT_FILE = re.compile(r"(index\.html|report\.md|scores\.json|[A-Za-z0-9_.+=-]+\.png)")
+_REPORT_FILE = re.compile(r"(index\.html|report\.md|scores\.json|sweep\.md|sweep\.json|[A-Za-z0-9_.+=-]+\.png)")
 # files that mark a run directory of either solver
 _RUN_MARKERS = ("summary.json", "scene.json", "series.pvd", "probes.csv", "case.foam", "head.csv",
                 "system/controlDict")
@@ -44,7 +44,8 @@ def is_run_dir(path: Path) -> bool:
 
 
 def is_report_dir(path: Path) -> bool:
-    """An earlier report: a directory holding only the files compare writes, index.html among them."""
+    """An earlier report (or sweep page): a directory holding only the files compare writes, index.html
+    among them."""
     try:
         names = [p for p in path.iterdir()]
     except OSError:

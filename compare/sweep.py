@@ -1070,6 +1070,11 @@ def _point_of(run: Path) -> Point:
 
 def main(argv: list[str] | None = None) -> int:
     a = _parser().parse_args(argv)
+    from .cli import check_out  # noqa: PLC0415
+
+    bad = check_out(Path(a.out), [Path(r) for r in (getattr(a, "runs", None) or [])])
+    if bad:
+        return _usage_error(f"-o {a.out}: {bad}")
     solvers = tuple(s.strip() for s in a.solvers.split(",") if s.strip())
     scenes = tuple(s.strip() for s in a.scenes.split(",") if s.strip())
     if not solvers or any(s not in ("sph", "foam") for s in solvers):
