@@ -191,7 +191,7 @@ class Parameters:
         for key, hi in (("Q", 100.0), ("z", 1e3), ("P", 1e3), ("L_res", 1e3), ("t_plate", 1.0), ("x_down", 1e3),
                         ("y_top", 1e3), ("width", 1e3), ("lc", 10.0), ("lc_far", 100.0), ("lc_plate", 10.0),
                         ("grow", 10.0), ("rho_water", 1e5), ("rho_air", 1e5), ("nu_water", 10.0), ("nu_air", 10.0),
-                        ("sigma", 1e3), ("g", 1e3), ("maxCo", 10.0), ("maxAlphaCo", 10.0), ("maxDeltaT", 10.0),
+                        ("sigma", 1e3), ("g", 1e3), ("maxCo", 1e3), ("maxAlphaCo", 1e3), ("maxDeltaT", 10.0),
                         ("alphaTol", 1.0), ("endTime", MAX_END_TIME)):
             if getattr(self, key) > hi:
                 bad(key, f"must be <= {hi:g}")
@@ -636,7 +636,7 @@ def _failure(run_dir: Path, hl: dict[str, dict[str, np.ndarray]], violation: dic
             out["what"] = f"|U| became {v['value']} at t = {v['time']:.6g} s{where}"
             out["hint"] = "lower maxCo / maxAlphaCo (system/parameters) or refine or smooth the mesh there"
         return out
-    sig = killed if killed is not None else _killed_by(run_dir, last)
+    sig = killed if killed in _EXTERNAL else _killed_by(run_dir, last)
     if sig is not None:
         name = _signame(sig)
         out["kind"] = "killed"
@@ -665,9 +665,14 @@ def _signame(n: int) -> str:
         return f"signal {n}"
 
 
+# signals sent from outside (a user, a job scheduler, the out-of-memory killer); SIGFPE, SIGSEGV, SIGABRT
+# are the solver's own crash (OpenFOAM's sigFpe, a FatalError abort): a numerical failure, not a kill
+_EXTERNAL = (signal.SIGKILL, signal.SIGTERM, signal.SIGINT, signal.SIGHUP, signal.SIGQUIT, signal.SIGPIPE)
+
+
 def _killed_by(run_dir: Path, last_log: Path) -> int | None:
-    """The signal that killed the solver, from Allrun's exit-status line (sh: 128 + signal) or mpirun's
-    report in the solver's log; None if it was not killed."""
+    """The signal that killed the solver from outside, from Allrun's exit-status line (sh: 128 + signal)
+    or mpirun's report in the solver's log; None if it was not killed (a crash of its own included)."""
     texts = []
     for f in (run_dir / "log.Allrun", last_log):
         try:
@@ -676,10 +681,10 @@ def _killed_by(run_dir: Path, last_log: Path) -> int | None:
             pass
     for t in texts:
         m = re.search(r"failed \(exit status (\d+)\)", t)
-        if m and 128 < int(m.group(1)) < 160:
+        if m and int(m.group(1)) - 128 in _EXTERNAL:
             return int(m.group(1)) - 128
         m = re.search(r"exited on signal (\d+)", t) or re.search(r"killed by signal (\d+)", t)
-        if m:
+        if m and int(m.group(1)) in _EXTERNAL:
             return int(m.group(1))
     return None
 

@@ -939,7 +939,7 @@ def check_resolved(res: dict, src: str | os.PathLike = "<scene>", weir: bool = F
                 continue
             hit = _deep_inside(f["polygon"], samples, 0.5 * dx + 1e-9, strict=True)
             if hit is not None:
-                raise SceneError(src, fkey(i, "polygon"), f"lies across wall {w['name']!r} (walls[{w_i}]), which "
+                raise SceneError(src, fkey(i, "polygon"), f"lies across wall \"{w['name']}\" (walls[{w_i}]), which "
                                  f"passes ({hit[0]:.4g}, {hit[1]:.4g}) m inside the region; give the water on each "
                                  "side of the wall its own region", f["polygon"])
 

@@ -388,3 +388,21 @@ def test_an_interrupted_run_resumes_to_the_end_and_compare_reads_it_as_one(tmp_p
     assert s["status"] == "completed" and s["resumed"]["times"] == 1 and s["t"] >= 0.4 - 1e-9
     rr = read_run(run)
     assert not rr.warnings and (rr.probe_t[1:] > rr.probe_t[:-1]).all() and rr.probe_t[-1] >= 0.39
+
+
+def test_the_sweep_page_never_goes_into_a_run_directory(sph_run, tmp_path, capsys):
+    foreign = tmp_path / "mine"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("mine")
+    for out in (sph_run, sph_run / "snapshots", foreign):
+        assert compare_main(["sweep", "--runs", str(sph_run), "-o", str(out)]) == 2
+        assert "-o" in capsys.readouterr().err
+    assert (foreign / "notes.txt").read_text() == "mine" and (sph_run / "summary.json").is_file()
+
+
+def test_a_crash_of_interfoam_itself_is_not_reported_as_killed(tmp_path):
+    run = FC.prepare(tmp_path / "f", FC.Parameters())
+    (run / "log.interFoam").write_text("Time = 0.5\n#0  Foam::error::printStack\nFloating point exception\n")
+    (run / "log.Allrun").write_text("interFoam failed (exit status 136): see log.interFoam\n")  # SIGFPE
+    f = FC._failure(run, {}, None, 0.01)
+    assert f["kind"] == "solver_error" and "maxCo" in f["hint"]
