@@ -175,12 +175,15 @@ class Parameters:
     def validate(self, source: str = "parameters") -> None:
         """Raise ParameterError naming the key and the value of the first bad one."""
         def bad(key: str, what: str) -> None:
-            raise ParameterError(f"{source}: {key}: {what} (got {getattr(self, key)!r})")
+            v = getattr(self, key)
+            got = f"an integer of {v.bit_length()} bits" if isinstance(v, int) and v.bit_length() > 1000 else repr(v)
+            raise ParameterError(f"{source}: {key}: {what} (got {got if len(got) <= 80 else got[:77] + '...'})")
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if f.name == "nProcs":
                 continue
-            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)):
+            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and abs(v) < 1e300
+                    and math.isfinite(v)):
                 bad(f.name, "must be a finite number")
         for key in ("Q", "z", "P", "L_res", "t_plate", "x_down", "y_top", "width", "lc", "lc_far",
                     "lc_plate", "rho_water", "nu_water", "rho_air", "nu_air", "g", "endTime",

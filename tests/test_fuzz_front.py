@@ -58,3 +58,27 @@ def test_fuzz_slice(runner):
 def test_fuzz_full(runner):
     """The full run: 5,000 cases of another seed."""
     _run_all(runner, cases(5000, seed=2026), "fuzz full (seed 2026)")
+
+
+@pytest.mark.parametrize("n,seed", [(400, 3), pytest.param(5000, 4, marks=pytest.mark.fuzz)])
+def test_foam_parameters_validate_or_refuse_naming_the_key(n, seed):
+    """The OpenFOAM parameters (the driver's validation only: nothing is written, interFoam never runs):
+    a hostile value is refused with ParameterError naming its key, or the set is valid."""
+    import dataclasses
+
+    from fuzz.generate import foam_parameter_cases
+
+    from foam_cases.case import ParameterError, Parameters
+
+    names = {f.name for f in dataclasses.fields(Parameters)}
+    counts = {"refused": 0, "valid": 0}
+    for kw in foam_parameter_cases(n, seed):
+        try:
+            Parameters(**kw).validate()
+            counts["valid"] += 1
+        except ParameterError as e:
+            key = str(e).split(": ")[1]
+            assert key in names, e
+            counts["refused"] += 1
+    print(f"\nfoam parameters (seed {seed}): {n} cases: {counts}")
+    assert sum(counts.values()) == n

@@ -451,3 +451,21 @@ def cases(n: int, seed: int = 0, weir_share: float = 0.08) -> list[Case]:
         else:
             out.append(compare_case(rng))
     return out
+
+
+def foam_parameter_cases(n: int, seed: int = 0) -> list[dict]:
+    """Keyword sets for ``foam_cases.case.Parameters``: one to three fields set to hostile values."""
+    import dataclasses  # noqa: PLC0415
+
+    from foam_cases.case import Parameters  # noqa: PLC0415
+
+    rng = random.Random(seed)
+    names = [f.name for f in dataclasses.fields(Parameters)]
+    out = []
+    for _ in range(n):
+        kw = {}
+        for _ in range(rng.choice((1, 1, 2, 3))):
+            v = rng.choice(hostile_values(rng))
+            kw[rng.choice(names)] = v if not isinstance(v, (list, dict)) else copy.deepcopy(v)
+        out.append(kw)
+    return out
