@@ -511,7 +511,7 @@ static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *
         const double now = omp_get_wtime();
         const int due = s->step > 0 && ((opt->checkpoint_every > 0 && now - last_ckpt >= 60.0 * opt->checkpoint_every) ||
                                         (opt->checkpoint_steps > 0 && s->step % opt->checkpoint_steps == 0));
-        if (due || (sig && opt->checkpoint_every >= 0)) {
+        if (due || sig) {
             rsp->wall = now - w0;
             rsp->cpu = cpu_prev + (double)(clock() - cpu0) / CLOCKS_PER_SEC;
             if (checkpoint_write(dir, s, rsp, scene_hash, path, (int)sizeof path) != 0) {
