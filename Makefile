@@ -29,7 +29,7 @@ ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=86 UBSAN_OPTIO
   OMP_NUM_THREADS=1
 
 .DEFAULT_GOAL := help
-.PHONY: help setup build test test-c test-py test-slow test-asan fuzz-core run-sph run-foam report sweep bench validation weir-runs clean
+.PHONY: help setup build test test-c test-py test-slow test-asan fuzz fuzz-core run-sph run-foam report sweep bench validation weir-runs clean
 
 help:  ## list the targets
 	@awk 'BEGIN{FS=":.*## "} /^[a-z][a-z-]*:.*## /{printf "  make %-10s %s\n", $$1, $$2}' $(MAKEFILE_LIST)
@@ -59,6 +59,9 @@ test-c: $(C_TESTS)  ## C unit tests of the SPH core
 
 test-slow: build .venv/.installed  ## long runs and the extremes (pytest -m slow)
 	$(PY) -m pytest -q -m slow
+
+fuzz: build .venv/.installed  ## every fuzz test: the fast slices and the full runs (-m fuzz; front ends and core)
+	OMP_NUM_THREADS=1 $(PY) -m pytest -q -s -m 'fuzz or not fuzz' $(wildcard tests/test_fuzz_*.py)
 
 build/asan/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
 	@mkdir -p build/asan

@@ -227,7 +227,7 @@ def main_weir_runs(argv: list[str]) -> int:
             print(f"compare weir-runs: {name}: kept (finished)")
             continue
         cmd = [sys.executable, "-m", "sph", "weir", *args, "--domain", a.domain, "--threads", str(a.threads),
-               "--quiet", "-o", str(run)] + (["--start", a.start] if a.start else []) + \
+               "--quiet", "-o", str(run)] + (["--force"] if run.exists() else []) + (["--start", a.start] if a.start else []) + \
             [x for s in a.set for x in ("--set", s)]
         print("compare weir-runs: " + " ".join(cmd[2:]), flush=True)
         r = subprocess.run(cmd, cwd=REPO)
