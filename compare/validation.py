@@ -43,6 +43,7 @@ class Row:
     domain: str
     resolution: float
     scheme: str
+    start: str
     status: str
     head: float | None
     t_settled: float | None
@@ -82,8 +83,17 @@ def read_row(path: Path, tail_s: float = TAIL_S) -> Row:
     run = read_run(path)
     s = run.summary
     num = s.get("numerics", {}) if run.solver == "sph" else {}
+    start = "-"
     if run.solver == "sph":
         scheme = f"{num.get('preset', '?')} ({num.get('integrator', '?')}, {num.get('boundary', '?')} walls)"
+        try:
+            scene = json.loads((path / "scene.json").read_text())
+            inl = (scene.get("inlets") or [{}])[0]
+            start = ("warm (weir equations)" if len(scene.get("fluid", [])) > 1 else "table (at rest)") + (
+                ", inflow over the water column" if inl.get("follow_level") else
+                f", inflow below y = {inl.get('p1', [0, 0])[1]:g} m")
+        except (OSError, ValueError, AttributeError, IndexError):
+            start = "?"
         core_s = s.get("cpu_time_s")
         pc = s.get("particles", {})
         particles = (f"{pc.get('fluid_final', '?')} fluid, lost {pc.get('lost', '?')}, "
@@ -107,7 +117,7 @@ def read_row(path: Path, tail_s: float = TAIL_S) -> Row:
     if sj.exists():
         date = _dt.datetime.fromtimestamp(sj.stat().st_mtime, _dt.timezone.utc).strftime("%Y-%m-%d")
     return Row(run.name, "SPH" if run.solver == "sph" else "VOF", _case(run.name, run.Q), run.Q, P, domain,
-               run.resolution, scheme, str(s.get("status", "?")), st.mean if st.settled else None,
+               run.resolution, scheme, start, str(s.get("status", "?")), st.mean if st.settled else None,
                st.t_settled if st.settled else None, t_end, tail,
                band(run.Q, P) if run.Q else None, MEASURED_HEAD.get(round(run.Q, 3)) if run.Q else None,
                next((r.head for r in PAPER_SPH if r.name == _case(run.name, run.Q)), None),
@@ -132,7 +142,7 @@ def render(rows: list[Row]) -> str:
              "domain's is 2.0 m, the full one's 2.8 m): `vs band` is 0 inside it. The measured heads (0.565 / 0.474 / "
              "0.406 m at 156 / 111 / 89 l/s) sit 4-6 % above every weir equation at 89 and 111 l/s: they are shown, "
              "not used as targets. core-s = CPU seconds of the solver (all threads).", ""]
-    hdr = ["run", "solver", "case", "Q [l/s]", "domain (P [m])", "dx / cell [m]", "scheme", "status",
+    hdr = ["run", "solver", "case", "Q [l/s]", "domain (P [m])", "dx / cell [m]", "scheme", "start, inflow", "status",
            "settled head [m]", "t_settled [s]", "tail head [m] (t_end)", "band at P [m]", "settled vs band",
            "tail vs band", "measured [m] (vs)", "paper SPH [m]", "core-s", "particles", "commit", "date"]
     lines.append("| " + " | ".join(hdr) + " |")
@@ -143,7 +153,7 @@ def render(rows: list[Row]) -> str:
         meas = f"{r.measured:.3f} ({_pct((h - r.measured) / r.measured)})" if (r.measured and h) else "-"
         lines.append("| " + " | ".join([
             r.run, r.solver, r.case or "-", _f(r.Q * 1000 if r.Q else None, ".0f"), f"{r.domain} ({_f(r.P, 'g')})",
-            f"{r.resolution:g}", r.scheme, r.status, _f(r.head), _f(r.t_settled, ".1f"),
+            f"{r.resolution:g}", r.scheme, r.start, r.status, _f(r.head), _f(r.t_settled, ".1f"),
             f"{_f(r.tail)} ({_f(r.t_end, '.0f')} s)" if r.tail is not None else "-",
             f"{r.band[0]:.4f}-{r.band[1]:.4f}" if r.band else "-", _pct(band_error(r.head, r.band)),
             _pct(band_error(r.tail, r.band)), meas, _f(r.paper, ".3f"), _f(r.core_s, ".0f"), r.particles,

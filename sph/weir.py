@@ -350,7 +350,7 @@ def warm_start(x_in: float, y_floor: float, x_face: float, h: float, q: float, P
         n = math.hypot(1.0, dy)
         poly = [[t, y] for t, y in zip(xs, lo)] + [[t, y] for t, y in zip(xs[::-1], up[::-1])]
         fluid.append({"name": f"nappe{k}", "polygon": poly, "velocity": [speed / n, speed * dy / n],
-                      "free_surface": min(lo) - 1.0})
+                      "free_surface": min(lo)})  # at rho0: a free jet
         x += w
         k += 1
     return fluid
