@@ -158,3 +158,35 @@ def test_weir_cli_without_core_creates_nothing(tmp_path):
 def test_weir_help():
     r = subprocess.run([sys.executable, "-m", "sph", "weir", "--help"], cwd=REPO, capture_output=True, text=True)
     assert r.returncode == 0 and "--until-steady" in r.stdout and "--fixed" in r.stdout
+
+
+def test_warm_start_is_the_weir_equations_head_with_the_nappe_flowing(tmp_path):
+    """weir.start = "weir_equations": the reservoir stands at the weir equations' head for q at the model's P
+    (their mean) far upstream, drawn down along Eq. 1 to the crest; the nappe strips between Eqs. 2 and 1 move
+    along their mid-line at the Bernoulli speed of their mid-point; a short run of it starts and stays clean."""
+    from compare.reference import WEIR_EQUATIONS, lower_nappe, upper_nappe
+
+    r = _resolve('weir.case="B1"', 'weir.start="weir_equations"', "numerics.dx=0.08")
+    q, P, g = 0.089 / 0.2, 2.0, 9.81
+    h = sum(e.head(0.089, P) for e in WEIR_EQUATIONS) / 3
+    res, *nappe = r["fluid"]
+    assert res["free_surface"] == pytest.approx(h)
+    top = {round(x, 9): y for x, y in res["polygon"] if y > -P + 1e-9}
+    assert top[round(min(top), 9)] == pytest.approx(h)  # far upstream: the head
+    assert top[0.0] == pytest.approx(h * float(upper_nappe(0.0)))  # at the crest: Eq. 1
+    assert len(nappe) >= 3
+    H = h + (q / (P + h)) ** 2 / (2 * g)
+    for f in nappe:
+        xs = [p[0] for p in f["polygon"]]
+        xm = 0.5 * (min(xs) + max(xs))
+        ym = 0.5 * h * (float(lower_nappe(xm / h)) + float(upper_nappe(xm / h)))
+        assert math.hypot(*f["velocity"]) == pytest.approx(math.sqrt(2 * g * (H - ym)), rel=1e-9)
+    assert r["inlets"][0]["follow_level"] is True
+    _core_or_skip()
+    run = tmp_path / "warm"
+    out = subprocess.run([sys.executable, "-m", "sph", "weir", "--case", "B1", "--dx", "0.08", "--start",
+                          "weir_equations", "--fixed", "--t-end", "0.5", "--threads", "1", "--quiet", "-o", str(run)],
+                         cwd=REPO, capture_output=True, text=True, env={**os.environ, "SPH_CORE": str(CORE)})
+    assert out.returncode == 0, out.stderr + out.stdout
+    summ = json.loads((run / "summary.json").read_text())
+    assert summ["status"] == "completed" and summ["particles"]["crossed_wall"] == 0 and summ["particles"]["lost"] == 0
