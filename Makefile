@@ -29,14 +29,21 @@ ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=86 UBSAN_OPTIO
   OMP_NUM_THREADS=1
 
 .DEFAULT_GOAL := help
-.PHONY: help setup build test test-c test-py test-slow test-asan fuzz fuzz-core run-sph run-foam report sweep bench validation weir-runs clean
+.PHONY: help setup build test test-c test-py test-slow test-asan fuzz fuzz-core lock run-sph run-foam report sweep bench validation weir-runs clean
 
 help:  ## list the targets
 	@awk 'BEGIN{FS=":.*## "} /^[a-z][a-z-]*:.*## /{printf "  make %-10s %s\n", $$1, $$2}' $(MAKEFILE_LIST)
 	@echo "Variables: CASE Q[m^3/s] Z[m] DX[m] DOMAIN START CELL[m] NP THREADS T_END[s] RUN OUT (see the top of Makefile)"
 
-.venv/.installed: pyproject.toml scripts/setup.sh
+.venv/.installed: pyproject.toml requirements.lock scripts/setup.sh
 	scripts/setup.sh
+
+lock:  ## re-resolve the Python dependencies from pyproject.toml and rewrite requirements.lock (then make setup)
+	@d=$$(mktemp -d) && python3 -m venv $$d/venv && $$d/venv/bin/pip install -q --disable-pip-version-check '.[test]' \
+	  && { echo "# Python packages the tests passed with, pinned (scripts/setup.sh installs exactly these; make lock re-resolves"; \
+	       echo "# them from pyproject.toml's ranges and rewrites this file)."; \
+	       $$d/venv/bin/pip freeze --exclude weirlab; } > requirements.lock.tmp && mv requirements.lock.tmp requirements.lock; \
+	  rc=$$?; rm -rf $$d; exit $$rc
 
 setup: .venv/.installed  ## install what is missing (Debian packages, .venv); idempotent
 
