@@ -196,7 +196,6 @@ int sim_step(Sim *s)
     if (s->dt > s->dt_max) s->dt_max = s->dt;
     r = walls_check(s);
     if (r) return r;
-    volume_correct(s); /* numerics.volume_relax (volume.c) */
     openbc_apply(s);
     return 0;
 }

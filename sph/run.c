@@ -85,7 +85,6 @@ static void add_scene_params(cJSON *o, const Sim *s)
     cJSON_AddStringToObject(nm, "density", scheme_name(DENSITY_NAMES, sc->density));
     cJSON_AddNumberToObject(nm, "delta", sc->delta);
     cJSON_AddNumberToObject(nm, "wall_contact", sc->wall_contact);
-    cJSON_AddNumberToObject(nm, "volume_relax", sc->volume_relax);
     cJSON_AddStringToObject(nm, "integrator", scheme_name(INTEGRATOR_NAMES, sc->integrator));
     cJSON_AddStringToObject(nm, "smoothing_length", scheme_name(SMOOTHING_NAMES, sc->smoothing));
     cJSON *rn = cJSON_AddObjectToObject(o, "run");

@@ -342,7 +342,6 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
         sc->density = (DensityKind)choice(&c, nm, "density", "numerics.density", DENSITY_NAMES, "continuity");
         sc->delta = num(&c, nm, "delta", "numerics.delta", 0.0, 1.0, 0, 0.1);
         sc->wall_contact = num(&c, nm, "wall_contact", "numerics.wall_contact", 0.0, 0.5, 0, 0.0);
-        sc->volume_relax = num(&c, nm, "volume_relax", "numerics.volume_relax", 0.0, 1e6, 0, 0.0);
         sc->integrator = (IntegratorKind)choice(&c, nm, "integrator", "numerics.integrator", INTEGRATOR_NAMES, "rk2");
         sc->smoothing = (SmoothingKind)choice(&c, nm, "smoothing_length", "numerics.smoothing_length",
                                               SMOOTHING_NAMES, "constant");

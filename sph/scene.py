@@ -47,14 +47,13 @@ PRESETS: dict[str, dict[str, Any]] = {
     # the paper (Sect. 3.2): cubic B-spline (Eq. 12), artificial viscosity (Eqs. 13-14), repulsive fixed
     # particles (Monaghan 1994), continuity density (Eq. 9), explicit Runge-Kutta.
     "paper": {"kernel": "cubic_spline", "viscosity": "artificial", "alpha": 0.1, "beta": 0.0,
-              "boundary": "repulsive", "density": "continuity", "integrator": "rk2", "wall_contact": 0.0, "volume_relax": 0.0},
+              "boundary": "repulsive", "density": "continuity", "integrator": "rk2", "wall_contact": 0.0},
     # what the paper's conclusion asks for: Wendland C2 kernel, laminar viscosity, dynamic boundary
     # particles (Crespo et al. 2007) held at short range by the wall-contact force, delta-SPH density
     # diffusion (Molteni & Colagrossi 2009), and the symplectic integrator (one force evaluation per step:
     # half the cost of RK2; the weir's head is the same within its noise, docs/validation.md).
     "improved": {"kernel": "wendland_c2", "viscosity": "laminar", "alpha": 0.0, "beta": 0.0,
-                 "boundary": "dynamic", "density": "delta", "integrator": "symplectic", "wall_contact": 0.25,
-                 "volume_relax": 0.0},
+                 "boundary": "dynamic", "density": "delta", "integrator": "symplectic", "wall_contact": 0.25},
 }
 
 _REQUIRED = object()  # schema default: the key must be given
@@ -191,9 +190,6 @@ SCHEMA: tuple[Key, ...] = (
     Key("numerics.wall_contact", "float", "-", _P,
         "range of the short-range contact force of the wall polylines, in dx (0: off; sph/README.md)",
         lo=0.0, hi=0.5),
-    Key("numerics.volume_relax", "float", "s", _P,
-        "relaxation time of the volume correction of the continuity density towards the particle number "
-        "density (0: off; sph/README.md)", lo=0.0, hi=1e6),
     Key("numerics.integrator", "str", "", _P, "time integrator", allowed=INTEGRATORS),
     Key("numerics.smoothing_length", "str", "", "constant", "smoothing length in space and time",
         allowed=SMOOTHING_LENGTHS),
@@ -287,7 +283,7 @@ SCHEMA: tuple[Key, ...] = (
     Key("weir.measured", "pairs", "[m^3/s, m]", [], "measured heads [[Q, h], ...] (Sect. 4, Table 2)"),
 )
 _BY_KEY = {k.key: k for k in SCHEMA}
-_SCHEME_KEYS = ("kernel", "viscosity", "alpha", "beta", "boundary", "density", "integrator", "wall_contact", "volume_relax")
+_SCHEME_KEYS = ("kernel", "viscosity", "alpha", "beta", "boundary", "density", "integrator", "wall_contact")
 
 
 def help_keys() -> str:
@@ -749,7 +745,7 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
     out["physics"] = {k: phys[k] for k in ("rho0", "gravity", "gamma", "c0", "c0_vmax", "nu")}
     out["numerics"] = {k: num[k] for k in ("preset", "dx", "h_over_dx", "cfl", "kernel", "viscosity", "alpha",
                                            "beta", "boundary", "density", "delta", "wall_contact",
-                                           "volume_relax", "integrator", "smoothing_length")}
+                                           "integrator", "smoothing_length")}
     out["checks"] = {k: s["checks"][k] for k in ("energy_gain", "mach", "density_error")}
     r = s["run"]
     out["run"] = {"t_end": r["t_end"], "snapshot_interval": r["snapshot_interval"],

@@ -156,7 +156,6 @@ int sim_setup(Sim *s, char *err, int errlen)
     s->D = s->gnorm * s->Hmax;                   /* Monaghan (1994): D ~ g H_max [m^2/s^2] */
     if (s->D <= 0) s->D = 0.01 * s->c0 * s->c0;  /* no gravity: scale with c0^2 */
     s->r0 = 0.5 * dx;                            /* repulsive walls: spacing and cut-off dx/2 */
-    s->lattice_sum = volume_lattice_sum(s);      /* volume.c */
 
     /* no wall may run through a fluid region: the lattice would fill both sides of it and overlap its
      * particles. Each wall is sampled every dx/4; a sample inside a region and more than dx/2 from the

@@ -77,7 +77,6 @@ typedef struct {
     DensityKind density;
     double delta;      /* delta-SPH coefficient [-] */
     double wall_contact; /* range of the wall-contact force / dx [-] (boundary_contact.h); 0 = off */
-    double volume_relax; /* relaxation time of the volume correction of the density [s] (volume.c); 0 = off */
     IntegratorKind integrator;
     SmoothingKind smoothing;
     /* health checks (health.c, SCENE.md "Health checks") */
@@ -161,7 +160,6 @@ typedef struct {
     double D;          /* Lennard-Jones strength g Hmax [m^2/s^2] */
     double r0;         /* Lennard-Jones cut-off = repulsive wall spacing [m] */
     double gnorm;      /* |g| [m/s^2] */
-    double lattice_sum; /* volume_lattice_sum: the kernel sum of an undisturbed lattice [-] */
     double t, dt, dt_min, dt_max;
     long step;
     int64_t next_id;
@@ -259,10 +257,6 @@ void walls_free(Sim *s);
 /* contact.c: the short-range contact force of the wall polylines (boundary_contact.h) */
 void contact_forces(Sim *s);        /* adds it to the fluid accelerations */
 double contact_energy(const Sim *s); /* its potential energy, sum m U(d) [J/m] */
-
-/* volume.c: periodic volume correction of the continuity density (numerics.volume_relax) */
-double volume_lattice_sum(const Sim *s); /* sum_j W_ij dx^2 on the initial lattice [-] */
-void volume_correct(Sim *s);             /* every few steps, after the step (sim_step) */
 
 /* openbc.c */
 void openbc_apply(Sim *s); /* inlet conversion/creation, outlet and domain removal */

@@ -128,8 +128,7 @@ def test_presets(tmp_path):
     paper = S.resolve(S.load(f), f)["numerics"]
     assert {k: paper[k] for k in S.PRESETS["paper"]} == {
         "kernel": "cubic_spline", "viscosity": "artificial", "alpha": 0.1, "beta": 0.0, "boundary": "repulsive",
-        "density": "continuity", "integrator": "rk2", "wall_contact": 0.0,
-        "volume_relax": 0.0}  # the paper's formulation: no contact force, no volume correction
+        "density": "continuity", "integrator": "rk2", "wall_contact": 0.0}  # the paper's formulation: no contact force
     imp = S.resolve(S.load(f, ['numerics.preset="improved"']), f)["numerics"]
     assert (imp["kernel"], imp["viscosity"], imp["boundary"], imp["density"]) == (
         "wendland_c2", "laminar", "dynamic", "delta")
