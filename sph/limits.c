@@ -179,3 +179,31 @@ int limits_check(const Scene *sc, const LimitOptions *lo, char *err, int errlen)
     }
     return 0;
 }
+
+/* After sim_setup (particles sorted by cell): two fluid particles closer than dx/2 mean overlapping fluid
+ * regions (one region's lattice has spacing dx, and regions that share an edge keep dx/2 from it on each
+ * side, so dx apart across it): the water there would be counted twice and the coincident particles make
+ * the pair loops quadratic. The first such pair is reported (key `fluid`). */
+int limits_check_overlap(const Sim *s, char *err, int errlen)
+{
+    const Particles *P = &s->P;
+    const CellList *cl = &s->cl;
+    const double lim2 = 0.25 * s->sc.dx * s->sc.dx;
+    for (int c = cl->nx; c < cl->nx * (cl->ny - 1); c++)
+        for (int i = cl->start[c]; i < cl->start[c + 1]; i++) {
+            if (P->kind[i] != KIND_FLUID) continue;
+            for (int row = c - cl->nx; row <= c + cl->nx; row += cl->nx)
+                for (int j = cl->start[row - 1]; j < cl->start[row + 2]; j++) {
+                    if (j == i || P->kind[j] != KIND_FLUID) continue;
+                    const double dx = P->x[i] - P->x[j], dy = P->y[i] - P->y[j];
+                    if (dx * dx + dy * dy >= lim2) continue;
+                    snprintf(err, (size_t)errlen,
+                             "scene.json: fluid: fluid regions overlap: particles id %lld and %lld at (%.6g, %.6g) m "
+                             "are %.3g m apart, less than dx/2; give each region its own area (got %d regions)",
+                             (long long)P->id[i], (long long)P->id[j], P->x[i], P->y[i], sqrt(dx * dx + dy * dy),
+                             s->sc.nfluids);
+                    return 2;
+                }
+        }
+    return 0;
+}

@@ -370,7 +370,7 @@ static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *
 
     particles_alloc(&s->P, 1024);
     particles_alloc(&s->S, 1024);
-    if (sim_setup(s, err, sizeof err)) {
+    if (sim_setup(s, err, sizeof err) || limits_check_overlap(s, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
         if (s->log) fprintf(s->log, "%s\n", err);
         return 2;

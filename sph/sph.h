@@ -202,6 +202,8 @@ int limits_check(const Scene *sc, const LimitOptions *lo, char *err, int errlen)
 int scene_load(const char *path, Scene *sc, char *err, int errlen); /* 0 ok; 2 bad scene */
 void scene_free(Scene *sc);
 
+int limits_check_overlap(const Sim *s, char *err, int errlen); /* after sim_setup: overlapping fluid regions */
+
 /* particles.c */
 /* malloc/calloc that never return NULL: on failure they print "sph: out of memory: N bytes for WHAT" and
  * exit with status 1 (the size limits of limits.c refuse a scene that cannot fit before this can happen) */

@@ -170,6 +170,13 @@ def test_probe_names_that_would_corrupt_probes_csv_are_refused(tmp_path: Path, w
     assert why in line
 
 
+def test_overlapping_fluid_regions_are_refused(tmp_path: Path, weir: dict) -> None:
+    sc = json.loads(json.dumps(weir))
+    sc["fluid"] = sc["fluid"] * 50  # 50 copies of each region: coincident particles, quadratic pair loops
+    line = refused(core(write_scene(tmp_path, sc)), "fluid")
+    assert "fluid regions overlap" in line and "0 m apart" in line
+
+
 def test_threads_out_of_range_are_refused(tmp_path: Path, weir: dict) -> None:
     write_scene(tmp_path, weir)
     for v in ("100000", "2147483648", "0", "-1", "2x"):
