@@ -1,8 +1,8 @@
 /* checkpoint.c: binary checkpoint of a running simulation, and its restore (`build/sph RUN/scene.json
  * --resume`). It holds everything the next step depends on, in the core's own order and precision, so a
  * resumed run on the same thread count continues bit for bit: every particle array (in memory order, with
- * ids, kinds and inlet indices), the cell list of the last build (the diagnostics use it), the inlet
- * levels, the counters, dt and its range, the health checks' state, the next probe and snapshot times, the
+ * ids, kinds and inlet indices), the cell list of the last build (the diagnostics use it), each inlet's
+ * level and follow_level state, the counters, dt and its range, the health checks' state, the next probe and snapshot times, the
  * snapshot list, the steady probe's series and the length of probes.csv.
  *
  * Format (native byte order, checked by a marker): the header CKPT_MAGIC, u32 version, u32 0x01020304,
@@ -140,9 +140,14 @@ int checkpoint_write(const char *dir, const Sim *s, const RunState *rs, uint64_t
     w_rec(&w, "I64", I, NI64, 8);
     w_rec(&w, "F64", F, NF64, 8);
     w_rec(&w, "warning", s->warning, sizeof s->warning, 1);
-    double *lv = sph_alloc(sizeof(double) * ((size_t)s->sc.ninlets + 1), "the checkpoint");
-    for (int k = 0; k < s->sc.ninlets; k++) lv[k] = s->sc.inlets[k].level;
-    w_rec(&w, "levels", lv, (uint64_t)s->sc.ninlets, 8);
+    /* per inlet: the tracked level and the follow_level state (feeding rows, their top, the speed) */
+    double *lv = sph_alloc(sizeof(double) * 4 * ((size_t)s->sc.ninlets + 1), "the checkpoint");
+    for (int k = 0; k < s->sc.ninlets; k++) {
+        const Inlet *in = &s->sc.inlets[k];
+        lv[4 * k] = in->level, lv[4 * k + 1] = in->speed, lv[4 * k + 2] = in->y_active;
+        lv[4 * k + 3] = in->nactive;
+    }
+    w_rec(&w, "inlets", lv, 4 * (uint64_t)s->sc.ninlets, 8);
     free(lv);
     w_rec(&w, "snapt", rs->snapt, (uint64_t)rs->nsnap, 8);
     w_rec(&w, "ser_t", rs->ser.t, (uint64_t)rs->ser.n, 8);
@@ -260,10 +265,19 @@ int checkpoint_read(const char *dir, Sim *s, RunState *rs, uint64_t scene_hash, 
     }
     r_rec(&r, "warning", s->warning, sizeof s->warning, 1);
     s->warning[sizeof s->warning - 1] = '\0';
-    double *lv = sph_alloc(sizeof(double) * ((size_t)s->sc.ninlets + 1), "the checkpoint");
-    r_rec(&r, "levels", lv, (uint64_t)s->sc.ninlets, 8);
-    if (!r.bad)
-        for (int k = 0; k < s->sc.ninlets; k++) s->sc.inlets[k].level = lv[k];
+    double *lv = sph_alloc(sizeof(double) * 4 * ((size_t)s->sc.ninlets + 1), "the checkpoint");
+    r_rec(&r, "inlets", lv, 4 * (uint64_t)s->sc.ninlets, 8);
+    for (int k = 0; k < s->sc.ninlets && !r.bad; k++) {
+        Inlet *in = &s->sc.inlets[k];
+        if (!(lv[4 * k + 3] >= 0 && lv[4 * k + 3] <= in->nrows)) {
+            snprintf(err, (size_t)errlen, "%s: corrupt checkpoint (inlet %d: %g feeding rows of %d)", path, k,
+                     lv[4 * k + 3], in->nrows);
+            r.bad = 1;
+            break;
+        }
+        in->level = lv[4 * k], in->speed = lv[4 * k + 1], in->y_active = lv[4 * k + 2];
+        in->nactive = (int)lv[4 * k + 3];
+    }
     free(lv);
     const int nsnap = (int)I[I_NSNAP], nser = (int)I[I_NSER];
     rs->snapcap = nsnap > 64 ? nsnap : 64;

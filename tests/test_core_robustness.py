@@ -289,7 +289,7 @@ def reference(tmp_path_factory, weir: dict) -> Path:
 def same_run(a: Path, b: Path) -> None:
     ca, cb = read_checkpoint(a / "checkpoint.bin"), read_checkpoint(b / "checkpoint.bin")
     assert ca["I64"][0] == cb["I64"][0]  # the same final step
-    for k in ("x", "y", "vx", "vy", "rho", "ax", "ay", "drho", "p", "kind", "inlet", "id", "cells", "levels"):
+    for k in ("x", "y", "vx", "vy", "rho", "ax", "ay", "drho", "p", "kind", "inlet", "id", "cells", "inlets"):
         assert ca[k].tobytes() == cb[k].tobytes(), f"{k} differs"
     assert (a / "probes.csv").read_bytes() == (b / "probes.csv").read_bytes()
     assert (a / "series.pvd").read_bytes() == (b / "series.pvd").read_bytes()
