@@ -138,7 +138,7 @@ def _mutate_tree(rng: random.Random, sc):
         return _set(sc, path, rng.choice([1e4, -1e4, 1e6, -1e6, 1e6 + 1, 3e5]))
     if op == 9:  # deep nesting
         v = 0
-        for _ in range(rng.choice([10, 200, 600])):  # deeper: _mutate_bytes (Python's recursion limit)
+        for _ in range(rng.choice([10, 50, 150])):  # deeper: _mutate_bytes (copy.deepcopy's recursion)
             v = [v]
         return _set(sc, path, v)
     return _special(rng, sc)
@@ -225,7 +225,10 @@ def make_case(rng: random.Random, seeds: list[dict]) -> bytes:
     if rng.random() < 0.25:
         return json.dumps(_mild(rng, sc)).encode()
     for _ in range(rng.choice([1, 1, 1, 2, 3])):
-        sc = _mutate_tree(rng, sc) if isinstance(sc, (dict, list)) and sc else sc
+        try:
+            sc = _mutate_tree(rng, sc) if isinstance(sc, (dict, list)) and sc else sc
+        except RecursionError:  # a value nested too deep for Python to copy: keep the scene as it is
+            break
     try:
         text = json.dumps(sc).encode()  # an overflowed number gives an Infinity token: invalid JSON
     except RecursionError:
