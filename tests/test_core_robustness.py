@@ -170,6 +170,13 @@ def test_probe_names_that_would_corrupt_probes_csv_are_refused(tmp_path: Path, w
     assert why in line
 
 
+def test_overlapping_fluid_regions_are_refused(tmp_path: Path, weir: dict) -> None:
+    sc = json.loads(json.dumps(weir))
+    sc["fluid"] = sc["fluid"] * 50  # 50 copies of each region: coincident particles, quadratic pair loops
+    line = refused(core(write_scene(tmp_path, sc)), "fluid")
+    assert "fluid regions overlap" in line and "0 m apart" in line
+
+
 def test_threads_out_of_range_are_refused(tmp_path: Path, weir: dict) -> None:
     write_scene(tmp_path, weir)
     for v in ("100000", "2147483648", "0", "-1", "2x"):
@@ -282,7 +289,7 @@ def reference(tmp_path_factory, weir: dict) -> Path:
 def same_run(a: Path, b: Path) -> None:
     ca, cb = read_checkpoint(a / "checkpoint.bin"), read_checkpoint(b / "checkpoint.bin")
     assert ca["I64"][0] == cb["I64"][0]  # the same final step
-    for k in ("x", "y", "vx", "vy", "rho", "ax", "ay", "drho", "p", "kind", "inlet", "id", "cells", "levels"):
+    for k in ("x", "y", "vx", "vy", "rho", "ax", "ay", "drho", "p", "kind", "inlet", "id", "cells", "inlets"):
         assert ca[k].tobytes() == cb[k].tobytes(), f"{k} differs"
     assert (a / "probes.csv").read_bytes() == (b / "probes.csv").read_bytes()
     assert (a / "series.pvd").read_bytes() == (b / "series.pvd").read_bytes()
