@@ -1,4 +1,4 @@
-/* health.c: physical checks of a running simulation (issue 6; the contract is in sph/SCENE.md, "Health
+/* health.c: physical checks of a running simulation (the contract is in sph/SCENE.md, "Health
  * checks"). run.c calls health_check at every probe row with that row's Diagnostics; the per-step checks
  * (non-finite state, zero time step, a fluid particle through a wall) live in integrator.c and walls.c.
  *

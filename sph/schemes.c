@@ -1,4 +1,4 @@
-/* schemes.c: scene names -> scheme enums (the table the brief asks for), and run-time kernel access. */
+/* schemes.c: scene names -> scheme enums, and run-time kernel access. */
 #include <string.h>
 #include <stdio.h>
 

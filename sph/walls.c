@@ -2,7 +2,7 @@
  * Every wall segment is registered in the cells it passes through and their 8 neighbours (CSR lists over
  * the cell grid, built once). After each step, the path of each fluid particle from its position at the
  * start of the step to its new one is tested against the segments registered in its cell; a proper
- * intersection means the particle went through the wall: the run stops there (issue 6: fluid that crosses
+ * intersection means the particle went through the wall: the run stops there (fluid that crosses
  * a wall is detected at once; run.c writes the step, time, particle, wall and a hint). Cost: one look-up per
  * fluid particle; the segment tests happen only in the cells next to walls. */
 #include <stdio.h>

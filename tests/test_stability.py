@@ -1,4 +1,4 @@
-"""The SPH core at the edges of its operating envelope (issue 6): each case either stays physical or stops
+"""The SPH core at the edges of its operating envelope: each case either stays physical or stops
 with a clear diagnosis. Small scenes (a still-water tank, the dam break, the coarse trimmed weir) so the
 fast part takes seconds per case; long ones carry @pytest.mark.slow (make test-slow). The measured envelope
 is written up in the README section "Stable operating envelope".

@@ -1,4 +1,4 @@
-"""The OpenFOAM driver at the edges (issue 6): extreme time-step limits and discharges on the coarsest mesh,
+"""The OpenFOAM driver at the edges: extreme time-step limits and discharges on the coarsest mesh,
 and interFoam's own failure caught and reported by the driver (python -m foam_cases / foam_cases.run)."""
 from __future__ import annotations
 

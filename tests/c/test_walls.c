@@ -1,5 +1,5 @@
 /* test_walls.c: a fluid particle whose step crosses a wall polyline is detected and named (the run stops
- * there, issue 6); particles moving along the wall or towards it without crossing are left alone. */
+ * there); particles moving along the wall or towards it without crossing are left alone. */
 #include "testutil.h"
 
 int main(void)
