@@ -270,6 +270,28 @@ def _structural(d: dict, rng: random.Random) -> str:
     return m
 
 
+def _edge_value(d: dict, rng: random.Random) -> tuple[str, float]:
+    """A schema key with a range and a value at its edges (lo, hi, a hair inside or outside) or
+    log-uniformly inside it; ('', 0) if the scene has no such key."""
+    from sph.scene import SCHEMA  # noqa: PLC0415
+
+    keys = {k.key.replace("[]", ".0"): k for k in SCHEMA if k.type == "float" and (k.lo is not None or k.hi is not None)}
+    paths = [p for p in schema_paths(d) if p in keys]
+    if not paths:
+        return "", 0.0
+    path = rng.choice(paths)
+    k = keys[path]
+    lo = k.lo if k.lo is not None else -1e6
+    hi = k.hi if k.hi is not None else 1e6
+    eps = 1e-9
+    choices = [lo, hi, lo * (1 + eps) + eps, hi * (1 - eps), lo * (1 - eps) - eps, hi * (1 + eps) + eps]
+    if lo > 0 and hi > lo:
+        choices.append(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+    else:
+        choices.append(rng.uniform(lo, hi))
+    return path, float(rng.choice(choices))
+
+
 def _tiny_run(d: dict) -> None:
     """Keep an accepted case short: little simulated time (the runner also caps the core's steps)."""
     r = d.setdefault("run", {})
@@ -288,6 +310,12 @@ def scene_case(rng: random.Random, scenes: dict[str, dict], weir: bool = False) 
     whats = []
     for _ in range(rng.choice((1, 1, 1, 2, 3))):
         r = rng.random()
+        if rng.random() < 0.25:  # mild: a number at, just inside or just outside its schema range
+            path, v = _edge_value(d, rng)
+            if path:
+                _set(d, path, v)
+                whats.append(f"{path}={v!r} (range edge)")
+                continue
         if r < 0.55:
             path = rng.choice(schema_paths(d))
             v = rng.choice(hostile_values(rng))

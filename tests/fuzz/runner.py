@@ -37,7 +37,7 @@ BAD = ("core", "unnamed", "traceback", "signal", "hang")  # the targets: none of
 AS_CAP = 4 * 2**30  # [bytes] address space of each case (and of the core it starts)
 TIMEOUT_S = 60.0  # [s] an accepted case sets up its particles and runs 3 steps: seconds
 _TRACEBACK_RC = 99
-_KEY = re.compile(r"(-|[A-Za-z_][A-Za-z0-9_.\[\]*+-]*)")
+_KEY = re.compile(r"\S(.*\S)?")  # a key as the scene spells it (TOML keys may be digits or quoted text)
 
 
 @dataclass
