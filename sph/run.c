@@ -84,6 +84,8 @@ static void add_scene_params(cJSON *o, const Sim *s)
     }
     cJSON_AddStringToObject(nm, "density", scheme_name(DENSITY_NAMES, sc->density));
     cJSON_AddNumberToObject(nm, "delta", sc->delta);
+    cJSON_AddNumberToObject(nm, "wall_contact", sc->wall_contact);
+    cJSON_AddNumberToObject(nm, "volume_relax", sc->volume_relax);
     cJSON_AddStringToObject(nm, "integrator", scheme_name(INTEGRATOR_NAMES, sc->integrator));
     cJSON_AddStringToObject(nm, "smoothing_length", scheme_name(SMOOTHING_NAMES, sc->smoothing));
     cJSON *rn = cJSON_AddObjectToObject(o, "run");
@@ -370,7 +372,7 @@ static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *
 
     particles_alloc(&s->P, 1024);
     particles_alloc(&s->S, 1024);
-    if (sim_setup(s, err, sizeof err)) {
+    if (sim_setup(s, err, sizeof err) || limits_check_overlap(s, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
         if (s->log) fprintf(s->log, "%s\n", err);
         return 2;

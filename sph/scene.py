@@ -47,11 +47,14 @@ PRESETS: dict[str, dict[str, Any]] = {
     # the paper (Sect. 3.2): cubic B-spline (Eq. 12), artificial viscosity (Eqs. 13-14), repulsive fixed
     # particles (Monaghan 1994), continuity density (Eq. 9), explicit Runge-Kutta.
     "paper": {"kernel": "cubic_spline", "viscosity": "artificial", "alpha": 0.1, "beta": 0.0,
-              "boundary": "repulsive", "density": "continuity", "integrator": "rk2"},
+              "boundary": "repulsive", "density": "continuity", "integrator": "rk2", "wall_contact": 0.0, "volume_relax": 0.0},
     # what the paper's conclusion asks for: Wendland C2 kernel, laminar viscosity, dynamic boundary
-    # particles (Crespo et al. 2007), delta-SPH density diffusion (Molteni & Colagrossi 2009).
+    # particles (Crespo et al. 2007) held at short range by the wall-contact force, delta-SPH density
+    # diffusion (Molteni & Colagrossi 2009), and the symplectic integrator (one force evaluation per step:
+    # half the cost of RK2; the weir's head is the same within its noise, docs/validation.md).
     "improved": {"kernel": "wendland_c2", "viscosity": "laminar", "alpha": 0.0, "beta": 0.0,
-                 "boundary": "dynamic", "density": "delta", "integrator": "rk2"},
+                 "boundary": "dynamic", "density": "delta", "integrator": "symplectic", "wall_contact": 0.25,
+                 "volume_relax": 0.0},
 }
 
 _REQUIRED = object()  # schema default: the key must be given
@@ -185,6 +188,12 @@ SCHEMA: tuple[Key, ...] = (
     Key("numerics.density", "str", "", _P, "continuity (Eq. 9) or delta (delta-SPH diffusion)",
         allowed=DENSITIES),
     Key("numerics.delta", "float", "-", 0.1, "delta-SPH coefficient", lo=0.0, hi=1.0),
+    Key("numerics.wall_contact", "float", "-", _P,
+        "range of the short-range contact force of the wall polylines, in dx (0: off; sph/README.md)",
+        lo=0.0, hi=0.5),
+    Key("numerics.volume_relax", "float", "s", _P,
+        "relaxation time of the volume correction of the continuity density towards the particle number "
+        "density (0: off; sph/README.md)", lo=0.0, hi=1e6),
     Key("numerics.integrator", "str", "", _P, "time integrator", allowed=INTEGRATORS),
     Key("numerics.smoothing_length", "str", "", "constant", "smoothing length in space and time",
         allowed=SMOOTHING_LENGTHS),
@@ -222,6 +231,9 @@ SCHEMA: tuple[Key, ...] = (
     Key("inlets[].p1", "vec2", "m", _REQUIRED, "segment end"),
     Key("inlets[].normal", "vec2", "-", _AUTO, "unit normal into the domain (default: left of p0 -> p1)"),
     Key("inlets[].q", "float", "m^2/s", _REQUIRED, "flux per unit width", lo=0, lo_open=True, hi=1e4),
+    Key("inlets[].follow_level", "bool", "", False,
+        "a vertical inlet feeds only the water column below the level tracked beside it, at one uniform "
+        "speed q / (feeding height) (sph/SCENE.md)"),
     Key("inlets[].free_surface", "float", "m", _AUTO,
         "level of the hydrostatic density of injected particles (default: the higher end)", lo=-COORD_MAX,
         hi=COORD_MAX),
@@ -241,8 +253,15 @@ SCHEMA: tuple[Key, ...] = (
         "initial water depth above the floor of the full (paper) reservoir; the initial level above the "
         "crest is z - P (P of the full domain) and stays the same in the trimmed domain", lo=0,
         lo_open=True, hi=1e3),
+    Key("weir.start", "str", "", "table",
+        "initial state: table = the reservoir at rest at depth z (Table 1); weir_equations = the level of the "
+        "weir equations' head for Q with the nappe of Eqs. 1-2 already flowing (a warm start, sph/WEIR.md)",
+        allowed=("table", "weir_equations")),
     Key("weir.domain", "str", "", "trim", "full: the paper's domain; trim: the trimmed one (sph/WEIR.md)",
         allowed=("full", "trim")),
+    Key("weir.inflow_follows_level", "bool", "", False,
+        "the inflow feeds the whole water column beside the inlet (inlets[].follow_level): one uniform approach "
+        "velocity over the depth from any start (sph/WEIR.md)"),
     Key("weir.inflow_top", "float", "m", 0.0,
         "top of the inflow segment (elevation above the crest); a wall closes the upstream end above it",
         lo=-1e3, hi=1e3),
@@ -268,7 +287,7 @@ SCHEMA: tuple[Key, ...] = (
     Key("weir.measured", "pairs", "[m^3/s, m]", [], "measured heads [[Q, h], ...] (Sect. 4, Table 2)"),
 )
 _BY_KEY = {k.key: k for k in SCHEMA}
-_SCHEME_KEYS = ("kernel", "viscosity", "alpha", "beta", "boundary", "density", "integrator")
+_SCHEME_KEYS = ("kernel", "viscosity", "alpha", "beta", "boundary", "density", "integrator", "wall_contact", "volume_relax")
 
 
 def help_keys() -> str:
@@ -715,7 +734,8 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
             ln = math.hypot(*n)
             inlets.append({"name": inl.get("name") or f"inlet{i}", "p0": p0, "p1": p1,
                            "normal": [n[0] / ln, n[1] / ln], "q": inl["q"],
-                           "free_surface": inl.get("free_surface", max(p0[1], p1[1]))})
+                           "free_surface": inl.get("free_surface", max(p0[1], p1[1])),
+                           "follow_level": bool(inl.get("follow_level", False))})
         outlets = [{"name": o.get("name") or f"outlet{i}", "box": o["box"]}
                    for i, o in enumerate(s.get("outlets", []))]
         probes = [{"name": p["name"], "x": p["x"]} for p in s.get("probes", [])]
@@ -728,8 +748,8 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
     phys = s["physics"]
     out["physics"] = {k: phys[k] for k in ("rho0", "gravity", "gamma", "c0", "c0_vmax", "nu")}
     out["numerics"] = {k: num[k] for k in ("preset", "dx", "h_over_dx", "cfl", "kernel", "viscosity", "alpha",
-                                           "beta", "boundary", "density", "delta", "integrator",
-                                           "smoothing_length")}
+                                           "beta", "boundary", "density", "delta", "wall_contact",
+                                           "volume_relax", "integrator", "smoothing_length")}
     out["checks"] = {k: s["checks"][k] for k in ("energy_gain", "mach", "density_error")}
     r = s["run"]
     out["run"] = {"t_end": r["t_end"], "snapshot_interval": r["snapshot_interval"],
@@ -894,6 +914,9 @@ def check_resolved(res: dict, src: str | os.PathLike = "<scene>", weir: bool = F
             raise SceneError(src, fkey(i, "free_surface"), f"below the bottom of the region ({lo:g} m)",
                              f["free_surface"])
     for i, inl in enumerate(res["inlets"]):
+        if inl.get("follow_level") and abs(inl["normal"][1]) > 1e-12:
+            raise SceneError(src, "weir.inflow_follows_level" if weir else f"inlets[{i}].follow_level",
+                             "needs a vertical inlet segment (a horizontal normal)", True)
         lo = min(inl["p0"][1], inl["p1"][1])
         if inl["free_surface"] < lo:
             raise SceneError(src, "weir.inflow_level" if weir else f"inlets[{i}].free_surface",
