@@ -228,10 +228,11 @@ def run_name_ok(name: str) -> bool:
 
 def claim(run: Path, force: bool) -> str:
     """Make ``run`` a fresh, empty run directory: create it, or (``force``) replace an earlier SPH run.
-    Returns what was done ("created" or "replaced"); RunDirError when the directory may not be used."""
+    Returns what was done ("created", "empty": an existing empty directory used, or "replaced");
+    RunDirError when the directory may not be used."""
     if run.exists() or run.is_symlink():
         if run.is_dir() and not run.is_symlink() and not any(run.iterdir()):
-            return "created"  # an empty directory: nothing to lose
+            return "empty"  # an empty directory: nothing to lose
         if not force:
             raise RunDirError(f"{run}: exists; give another -o, remove it, or --force to replace an earlier SPH "
                               "run there")
@@ -336,7 +337,7 @@ def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: 
             _scene.write_json(res, run / "scene.json")
         except OSError:
             if did == "created" and not any(p for p in run.iterdir()):
-                run.rmdir()
+                run.rmdir()  # the directory this call made
             raise
     cmd = [str(CORE), str(run / "scene.json"), "--threads", str(threads)] + (["--quiet"] if quiet else [])
     cmd += (["--resume"] if resume else []) + (extra or [])
@@ -349,7 +350,11 @@ def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: 
         print(f"sph: the core was killed by {_signame(-rc)}; what it wrote is kept in {run}", file=sys.stderr)
         return 128 - rc
     if rc == 2 and not resume and set(p.name for p in run.iterdir()) <= {"scene.json", "log.txt"}:
-        shutil.rmtree(run, ignore_errors=True)  # the core refused the scene: leave nothing half-written
+        # the core refused the scene: leave nothing half-written (what this call wrote, or made)
+        for name in ("scene.json", "log.txt"):
+            (run / name).unlink(missing_ok=True)
+        if did != "empty":
+            run.rmdir()
     return rc
 
 

@@ -406,3 +406,31 @@ def test_a_crash_of_interfoam_itself_is_not_reported_as_killed(tmp_path):
     (run / "log.Allrun").write_text("interFoam failed (exit status 136): see log.interFoam\n")  # SIGFPE
     f = FC._failure(run, {}, None, 0.01)
     assert f["kind"] == "solver_error" and "maxCo" in f["hint"]
+
+
+def _fake_core(tmp_path: Path, body: str) -> dict:
+    core = tmp_path / "fake_sph"
+    core.write_text("#!/bin/sh\n" + body + "\n")
+    core.chmod(0o755)
+    return {**ENV, "SPH_CORE": str(core)}
+
+
+def test_a_scene_the_core_refuses_leaves_what_was_there(tmp_path):
+    env = _fake_core(tmp_path, 'echo "scene.json: numerics.dx: refused (got 1)" >&2; exit 2')
+    fresh, empty = tmp_path / "fresh", tmp_path / "empty"
+    empty.mkdir()
+    for run in (fresh, empty):
+        r = subprocess.run([sys.executable, "-m", "sph", "run", str(DAMBREAK), "-o", str(run), "--quiet"], cwd=REPO,
+                           env=env, capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert not fresh.exists()
+    assert empty.is_dir() and not any(empty.iterdir())  # the user's empty directory stays
+
+
+def test_a_core_killed_by_a_signal_is_said_and_its_run_kept(tmp_path):
+    env = _fake_core(tmp_path, 'echo t > "$(dirname "$1")/probes.csv"; kill -SEGV $$')
+    run = tmp_path / "r"
+    r = subprocess.run([sys.executable, "-m", "sph", "run", str(DAMBREAK), "-o", str(run), "--quiet"], cwd=REPO,
+                       env=env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 128 + signal.SIGSEGV and "killed by SIGSEGV" in r.stderr and "Traceback" not in r.stderr
+    assert (run / "probes.csv").exists() and (run / "scene.json").exists()
