@@ -302,10 +302,21 @@ def _cut_warning(warnings: list[str], summary: dict, t: np.ndarray, what: str, t
                         f"({src}): the record is cut, scored as far as it goes")
 
 
+def _check_summary(summary: dict, where: Path) -> dict:
+    """The tables of a summary.json that the report reads are tables (else RunError naming the key)."""
+    for key in ("health", "particles", "failure", "mass_balance", "steady", "parameters", "interrupted"):
+        if summary.get(key) is not None and not isinstance(summary[key], dict):
+            raise RunError(f"{where}: {key}: expected an object (got {summary[key]!r:.80})")
+    h = summary.get("health") or {}
+    if h.get("warnings") is not None and not isinstance(h["warnings"], list):
+        raise RunError(f"{where}: health.warnings: expected a list (got {h['warnings']!r:.80})")
+    return summary
+
+
 def _read_sph(path: Path) -> Run:
     warnings: list[str] = []
     if (path / "summary.json").is_file():
-        summary = _json(path / "summary.json")
+        summary = _check_summary(_json(path / "summary.json"), path / "summary.json")
     else:
         summary = {}
         warnings.append("no summary.json: the run did not finish (killed?); read as far as it got, not settled")
@@ -342,7 +353,7 @@ def _read_sph(path: Path) -> Run:
 
 
 def _read_foam(path: Path) -> Run:
-    summary = _json(path / "summary.json")
+    summary = _check_summary(_json(path / "summary.json"), path / "summary.json")
     warnings: list[str] = []
     t, y = _csv(path / "head.csv", "head", warnings)
     _cut_warning(warnings, summary, t, "head.csv", "t_end")

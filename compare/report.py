@@ -229,7 +229,10 @@ def _fig_vof_fields(a: Analysis, path: Path) -> str:
 def _f(v, fmt: str = ".4f") -> str:
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "-"
-    return format(v, fmt)
+    try:
+        return format(v, fmt)
+    except (TypeError, ValueError):  # a malformed summary.json value: shown as it is
+        return repr(v)[:40]
 
 
 def _tables(scores: list[RunScores], pairs: list[dict]) -> list[tuple[str, list[str], list[list[str]]]]:

@@ -446,7 +446,7 @@ def foam_cli_case(rng: random.Random) -> Case:
 
 _DAMAGE = ["none", "window_text", "window_short", "timestep_text", "h_over_dx_text", "wall_bad", "wall_text",
            "probes_cut_row", "probes_half", "summary_missing", "summary_nonutf8", "summary_deep", "dx_zero",
-           "pvd_garbage", "q_text", "Q_text", "mean_text"]
+           "pvd_garbage", "q_text", "Q_text", "mean_text", "health_text", "particles_text", "failure_text"]
 
 
 def compare_case(rng: random.Random) -> Case:

@@ -195,7 +195,14 @@ def damage(run: Path, how: str) -> None:
     summ, scene = run / "summary.json", run / "scene.json"
     if how == "none":
         return
-    if how in ("window_text", "window_short", "mean_text"):
+    if how in ("health_text", "particles_text", "failure_text"):
+        s = json.loads(summ.read_text())
+        s.update({"health_text": {"health": {"energy_check": True, "energy_gain_max": "x", "mach_max": [1],
+                                             "warnings": "w"}},
+                  "particles_text": {"particles": "many"},
+                  "failure_text": {"failure": {"time": "soon", "kind": 3, "what": None}}}[how])
+        summ.write_text(json.dumps(s))
+    elif how in ("window_text", "window_short", "mean_text"):
         s = json.loads(summ.read_text())
         st = s.setdefault("steady", {})
         st["settled"] = True
