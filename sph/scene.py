@@ -910,6 +910,9 @@ def check_resolved(res: dict, src: str | os.PathLike = "<scene>", weir: bool = F
             raise SceneError(src, fkey(i, "free_surface"), f"below the bottom of the region ({lo:g} m)",
                              f["free_surface"])
     for i, inl in enumerate(res["inlets"]):
+        if inl.get("follow_level") and abs(inl["normal"][1]) > 1e-12:
+            raise SceneError(src, "weir.inflow_follows_level" if weir else f"inlets[{i}].follow_level",
+                             "needs a vertical inlet segment (a horizontal normal)", True)
         lo = min(inl["p0"][1], inl["p1"][1])
         if inl["free_surface"] < lo:
             raise SceneError(src, "weir.inflow_level" if weir else f"inlets[{i}].free_surface",
