@@ -94,11 +94,11 @@ fuzz-core: build/sph .venv/.installed  ## the full fuzz run of the core's scene.
 run-sph: build/sph .venv/.installed  ## SPH weir run (default: A2, coarse, trimmed domain, until the head settles)
 	$(PY) -m sph weir --case $(CASE) $(if $(strip $(Q)),--Q $(Q)) $(if $(strip $(Z)),--z $(Z)) --dx $(DX) \
 	  --domain $(DOMAIN) --threads $(THREADS) $(if $(strip $(START)),--start $(START)) \
-	  $(if $(strip $(T_END)),--t-end $(T_END)) $(if $(strip $(RUN)),-o $(RUN))
+	  $(if $(strip $(T_END)),--t-end $(T_END)) $(if $(strip $(RUN)),-o $(RUN)) --force
 
 run-foam: .venv/.installed  ## OpenFOAM interFoam weir run (default: A2, coarse)
 	$(PY) -m foam_cases --case $(CASE) $(if $(strip $(Q)),--Q $(Q)) $(if $(strip $(Z)),--z $(Z)) --cell $(CELL) \
-	  --np $(NP) $(if $(strip $(T_END)),--t-end $(T_END)) $(if $(strip $(RUN)),-o $(RUN))
+	  --np $(NP) $(if $(strip $(T_END)),--t-end $(T_END)) $(if $(strip $(RUN)),-o $(RUN)) --force
 
 report: build/sph .venv/.installed  ## the main job: coarse SPH + coarse OpenFOAM runs (when missing), then the report
 	@test -f runs/sph/A2-dx0.04-trim/summary.json || $(MAKE) --no-print-directory run-sph
