@@ -29,7 +29,7 @@ ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=86 UBSAN_OPTIO
   OMP_NUM_THREADS=1
 
 .DEFAULT_GOAL := help
-.PHONY: help setup build test test-c test-py test-slow test-asan fuzz fuzz-core lock run-sph run-foam report sweep bench validation weir-runs clean
+.PHONY: help setup build test test-c test-py test-slow test-asan test-asan-c fuzz fuzz-core lock run-sph run-foam report sweep bench validation weir-runs clean
 
 help:  ## list the targets
 	@awk 'BEGIN{FS=":.*## "} /^[a-z][a-z-]*:.*## /{printf "  make %-10s %s\n", $$1, $$2}' $(MAKEFILE_LIST)
@@ -57,8 +57,9 @@ build/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
 	@mkdir -p build
 	$(CC) $(CFLAGS) -Isph -o $@ $< $(SPH_SRC) $(LDLIBS)
 
-test: build .venv/.installed  ## all fast tests: C unit tests, then pytest (what CI runs)
+test: build .venv/.installed  ## all fast tests: C unit tests (plain and under ASan + UBSan), then pytest (what CI runs)
 	@$(MAKE) --no-print-directory test-c
+	@$(MAKE) --no-print-directory test-asan-c
 	$(PY) -m pytest -q
 
 test-c: $(C_TESTS)  ## C unit tests of the SPH core
@@ -77,6 +78,9 @@ build/asan/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
 build/asan/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
 	@mkdir -p build/asan
 	$(CC) $(ASAN_CFLAGS) -Isph -o $@ $< $(SPH_SRC) $(LDLIBS)
+
+test-asan-c: $(ASAN_TESTS)  ## the C unit tests under ASan + UBSan (+ float-cast-overflow): the fast part of test-asan
+	@set -e; for t in $(ASAN_TESTS); do echo "== $$t"; $(ASAN_ENV) $$t; done
 
 test-asan: build/asan/sph $(ASAN_TESTS) .venv/.installed  ## C tests, a short weir run and the fuzz slice under ASan + UBSan
 	@set -e; for t in $(ASAN_TESTS); do echo "== $$t"; $(ASAN_ENV) $$t; done
