@@ -1,7 +1,7 @@
 /* kernel_cubic_spline.h: 2D cubic B-spline kernel (Monaghan & Lattanzio 1985), the paper's Eq. 12.
  * W = alpha_d [2/3 - q^2 + q^3/2]   for 0 <= q < 1
  * W = alpha_d (2 - q)^3 / 6         for 1 <= q < 2   (the paper prints (2-q)^3 without the 1/6: that form
- *                                                     integrates to about 4.4, see tests/c/test_kernel.c)
+ *                                                     integrates to 29/14 and jumps at q = 1: tests/c/test_kernel.c)
  * W = 0                             for q >= 2,      alpha_d = 15 / (7 pi h^2) in 2D.
  * Branch-free forms (selects) so that the neighbour loop vectorises. */
 #ifndef SPH_KERNEL_CUBIC_SPLINE_H
