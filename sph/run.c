@@ -299,6 +299,26 @@ static int csv_put(FILE *pf, const char *row, size_t n, int64_t *bytes)
 }
 
 /* the run; every early return leaves its allocations and open files to sim_run (no leak on any path) */
+/* the next snapshot of the current state and the series.pvd that lists it; on a write error the failure
+ * (io_error, with the path) is set and -1 returned */
+static int write_snapshot(const char *dir, Sim *s, RunState *rsp, char *path, size_t len)
+{
+    if (rsp->nsnap == rsp->snapcap)
+        rsp->snapcap *= 2, rsp->snapt = sph_realloc(rsp->snapt, sizeof(double) * (size_t)rsp->snapcap, "the snapshot list");
+    snprintf(path, len, "%s/snapshots/particles_%06d.vtp", dir, rsp->nsnap);
+    if (write_vtp(s, path) != 0) {
+        io_fail(s, path, errno);
+        return -1;
+    }
+    rsp->snapt[rsp->nsnap++] = s->t;
+    if (write_pvd(dir, rsp->snapt, rsp->nsnap) != 0) {
+        snprintf(path, len, "%s/series.pvd", dir);
+        io_fail(s, path, errno);
+        return -1;
+    }
+    return 0;
+}
+
 static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *rsp, FILE **pfp)
 {
     char err[2048];
@@ -481,18 +501,7 @@ static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *
         const int steady_stop = sc->until_steady && rsp->st.settled;
         if (!io_failed && (s->t >= rsp->next_snap - 1e-12 || done || steady_stop || stop) &&
             rsp->last_snap_step != s->step) {
-            if (rsp->nsnap == rsp->snapcap)
-                rsp->snapcap *= 2, rsp->snapt = sph_realloc(rsp->snapt, sizeof(double) * (size_t)rsp->snapcap, "the snapshot list");
-            snprintf(path, sizeof path, "%s/snapshots/particles_%06d.vtp", dir, rsp->nsnap);
-            if (write_vtp(s, path) == 0) {
-                rsp->snapt[rsp->nsnap++] = s->t;
-                if (write_pvd(dir, rsp->snapt, rsp->nsnap) != 0) {
-                    snprintf(path, sizeof path, "%s/series.pvd", dir);
-                    io_fail(s, path, errno), io_failed = stop = 1;
-                }
-            } else {
-                io_fail(s, path, errno), io_failed = stop = 1;
-            }
+            if (write_snapshot(dir, s, rsp, path, sizeof path) != 0) io_failed = stop = 1;
             rsp->last_snap_step = s->step;
             while (rsp->next_snap <= s->t + 1e-12) rsp->next_snap += sc->snapshot_interval;
         }
@@ -526,20 +535,8 @@ static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *
         }
         if (sig) { /* the last state as a snapshot (the resumed run overwrites it: the checkpoint comes first) */
             status = "interrupted";
-            if (rsp->last_snap_step != s->step) {
-                if (rsp->nsnap == rsp->snapcap)
-                    rsp->snapcap *= 2, rsp->snapt = sph_realloc(rsp->snapt, sizeof(double) * (size_t)rsp->snapcap, "the snapshot list");
-                snprintf(path, sizeof path, "%s/snapshots/particles_%06d.vtp", dir, rsp->nsnap);
-                if (write_vtp(s, path) == 0) {
-                    rsp->snapt[rsp->nsnap++] = s->t;
-                    if (write_pvd(dir, rsp->snapt, rsp->nsnap) != 0) {
-                        snprintf(path, sizeof path, "%s/series.pvd", dir);
-                        io_fail(s, path, errno), io_failed = 1, status = "failed";
-                    }
-                } else {
-                    io_fail(s, path, errno), io_failed = 1, status = "failed";
-                }
-            }
+            if (rsp->last_snap_step != s->step && write_snapshot(dir, s, rsp, path, sizeof path) != 0)
+                io_failed = 1, status = "failed";
             break;
         }
         const double t_before = s->t;
