@@ -56,11 +56,9 @@ int limits_check(const Scene *sc, const LimitOptions *lo, char *err, int errlen)
     double fluid = 0.0, work = 0.0, walls = 0.0, buffers = 0.0, inflow = 0.0;
     for (int f = 0; f < sc->nfluids; f++) {
         const FluidRegion *r = &sc->fluids[f];
-        double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
-        for (int i = 0; i < r->nv; i++) {
-            x0 = fmin(x0, r->poly[2 * i]), x1 = fmax(x1, r->poly[2 * i]);
-            y0 = fmin(y0, r->poly[2 * i + 1]), y1 = fmax(y1, r->poly[2 * i + 1]);
-        }
+        double bb[4];
+        polygon_bbox(r->poly, r->nv, bb);
+        const double x0 = bb[0], y0 = bb[1], x1 = bb[2], y1 = bb[3];
         const double cand = (floor((x1 - x0) / dx + 1e-9) + 1.0) * (floor((y1 - y0) / dx + 1e-9) + 1.0);
         fluid += cand;
         work += cand * r->nv; /* the point-in-polygon and edge-distance tests of every lattice point */

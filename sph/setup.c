@@ -14,6 +14,15 @@ double hydrostatic_density(const Sim *s, double depth)
     return s->sc.rho0 * pow(1.0 + p / s->B, 1.0 / s->sc.gamma);
 }
 
+void polygon_bbox(const double *v, int n, double box[4])
+{
+    box[0] = box[1] = INFINITY, box[2] = box[3] = -INFINITY;
+    for (int i = 0; i < n; i++) {
+        box[0] = fmin(box[0], v[2 * i]), box[2] = fmax(box[2], v[2 * i]);
+        box[1] = fmin(box[1], v[2 * i + 1]), box[3] = fmax(box[3], v[2 * i + 1]);
+    }
+}
+
 static int inside_polygon(const double *v, int n, double x, double y)
 {
     int in = 0;
@@ -185,11 +194,9 @@ int sim_setup(Sim *s, char *err, int errlen)
     /* fluid lattice, spacing dx, offset dx/2 from the polygon edges */
     for (int f = 0; f < sc->nfluids; f++) {
         const FluidRegion *r = &sc->fluids[f];
-        double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
-        for (int i = 0; i < r->nv; i++) {
-            x0 = fmin(x0, r->poly[2 * i]), x1 = fmax(x1, r->poly[2 * i]);
-            y0 = fmin(y0, r->poly[2 * i + 1]), y1 = fmax(y1, r->poly[2 * i + 1]);
-        }
+        double bb[4];
+        polygon_bbox(r->poly, r->nv, bb);
+        const double x0 = bb[0], y0 = bb[1], x1 = bb[2], y1 = bb[3];
         int nx = sph_icount(floor((x1 - x0) / dx + 1e-9)), ny = sph_icount(floor((y1 - y0) / dx + 1e-9));
         int added = 0;
         for (int j = 0; j < ny; j++)

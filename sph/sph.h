@@ -226,6 +226,7 @@ void particles_pad(Particles *P, double rho0);
 int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, int kind, int inlet);
 
 /* setup.c */
+void polygon_bbox(const double *v, int n, double box[4]); /* [xmin, ymin, xmax, ymax] of n vertices */
 double hydrostatic_density(const Sim *s, double depth); /* Tait inverted for p = rho0 g depth */
 int sim_setup(Sim *s, char *err, int errlen);
 void sim_free(Sim *s); /* every array sim_setup and the run allocated, and the scene */
