@@ -114,6 +114,20 @@ WEIR_EQUATIONS: tuple[WeirEquation, ...] = (
 )
 
 
+def weir_band(Q: float, P: float = WEIR_HEIGHT, b: float = FLUME_WIDTH) -> tuple[float, float]:
+    """(lowest, highest) head [m] of the weir equations at Q [m^3/s] over a weir of height P [m]."""
+    hs = [e.head(Q, P, b) for e in WEIR_EQUATIONS]
+    return min(hs), max(hs)
+
+
+def band_error(h: float | None, band: tuple[float, float] | None) -> float | None:
+    """Relative distance of a head h to a band (lo, hi): 0 inside, (h - lo)/lo below, (h - hi)/hi above."""
+    if h is None or band is None:
+        return None
+    lo, hi = band
+    return (h - lo) / lo if h < lo else ((h - hi) / hi if h > hi else 0.0)
+
+
 def measured_head(Q: float | None, rtol: float = 0.01) -> float | None:
     """The measured head [m] at discharge Q [m^3/s] if Q is one of the measured ones (within rtol), else None."""
     if Q is None:

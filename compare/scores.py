@@ -17,8 +17,8 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .analysis import Analysis
-from .reference import (LOWER_RANGE, UPPER_RANGE, WEIR_EQUATIONS, WEIR_HEIGHT, WES_APEX, lower_nappe,
-                        lower_nappe_apex, measured_head, paper_sph, upper_nappe)
+from .reference import (LOWER_RANGE, UPPER_RANGE, WEIR_EQUATIONS, WEIR_HEIGHT, WES_APEX, band_error, lower_nappe,
+                        lower_nappe_apex, measured_head, paper_sph, upper_nappe, weir_band)
 
 
 @dataclass(frozen=True)
@@ -110,16 +110,13 @@ def score_run(a: Analysis) -> RunScores:
         if abs(P_model - WEIR_HEIGHT) > 1e-6:
             heights.append((WEIR_HEIGHT, "weir equation, experiment P"))
         for P, kind in heights:
-            hs = []
             for eq in WEIR_EQUATIONS:
                 he = eq.head(run.Q, P=P)
-                hs.append(he)
                 refs.append({"name": f"{eq.name} (P = {P:g} m)", "kind": kind, "P": P, "head": he,
                              "rel_error": (h - he) / he})
-            lo, hi = min(hs), max(hs)
-            off = (h - lo) / lo if h < lo else ((h - hi) / hi if h > hi else 0.0)
+            lo, hi = weir_band(run.Q, P)
             refs.append({"name": f"weir-equation band (P = {P:g} m)", "kind": kind.replace("equation", "band"),
-                         "P": P, "head": 0.5 * (lo + hi), "band": [lo, hi], "rel_error": off})
+                         "P": P, "head": 0.5 * (lo + hi), "band": [lo, hi], "rel_error": band_error(h, (lo, hi))})
         for p in paper_sph(run.Q):
             refs.append({"name": f"paper SPH {p.name} (z={p.z:g} m)", "kind": "paper SPH", "head": p.head,
                          "rel_error": (h - p.head) / p.head})

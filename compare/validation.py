@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .readers import RunError, read_run
-from .reference import MEASURED_HEAD, PAPER_SPH, WEIR_EQUATIONS, WEIR_HEIGHT
+from .reference import MEASURED_HEAD, PAPER_SPH, WEIR_HEIGHT, band_error, weir_band
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = REPO / "docs" / "validation.md"
@@ -58,18 +58,7 @@ class Row:
     date: str
 
 
-def band(Q: float, P: float) -> tuple[float, float]:
-    """(lowest, highest) head [m] of the weir equations at Q [m^3/s] over a weir of height P [m]."""
-    hs = [e.head(Q, P) for e in WEIR_EQUATIONS]
-    return min(hs), max(hs)
-
-
-def band_error(h: float | None, b: tuple[float, float] | None) -> float | None:
-    """Relative distance of h to the band: 0 inside, (h - lo)/lo below, (h - hi)/hi above."""
-    if h is None or b is None:
-        return None
-    lo, hi = b
-    return (h - lo) / lo if h < lo else ((h - hi) / hi if h > hi else 0.0)
+band = weir_band  # the name this page's callers and tests use
 
 
 def _case(name: str, Q: float | None) -> str:

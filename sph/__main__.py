@@ -508,10 +508,12 @@ def read_probes(path: Path) -> dict[str, list[float]]:
 
 def weir_report(run: Path, res: dict, sc: dict, Q: float, case: str) -> dict:
     """Settled head (compare.settle on the head probe) beside the measured head and the paper's SPH."""
+    from compare.reference import weir_band  # noqa: PLC0415
     from compare.settle import settle  # noqa: PLC0415
 
     from .weir import measured_head  # noqa: PLC0415
 
+    P = _model_P(res)
     p = read_probes(run / "probes.csv")
     st = res["run"]["steady"]
     s = settle(p["t"], p[st["probe"]], st["window"], st["tol"], st["t_min"])
@@ -531,21 +533,13 @@ def weir_report(run: Path, res: dict, sc: dict, Q: float, case: str) -> dict:
         "status": summ.get("status"), "wall_s": summ.get("wall_time_s"),
         "particles": summ.get("particles", {}), "n_fluid_end": p["n_fluid"][-1],
         "c0": summ.get("physics", {}).get("c0", res["physics"]["c0"]),
-        "P": _model_P(res), "band": _weir_band(Q, _model_P(res)),
+        "P": P, "band": weir_band(Q, P),
     }
 
 
 def _model_P(res: dict) -> float:
     """The model's weir height [m]: the crest (y = 0) above the lowest wall point, the reservoir floor."""
     return -min(pt[1] for wl in res["walls"] for pt in wl["polyline"])
-
-
-def _weir_band(Q: float, P: float) -> tuple[float, float]:
-    """(lowest, highest) head [m] of the weir equations (compare.reference) at Q over a weir of height P."""
-    from compare.reference import WEIR_EQUATIONS  # noqa: PLC0415
-
-    hs = [e.head(Q, P) for e in WEIR_EQUATIONS]
-    return min(hs), max(hs)
 
 
 def format_report(r: dict) -> str:
@@ -565,8 +559,10 @@ def format_report(r: dict) -> str:
         lines.append(f"head 1.5 m upstream: NOT SETTLED; mean of the last window {h:.4f} m" if h is not None
                      else "head 1.5 m upstream: no value (dry probe)")
     if h is not None and r.get("band"):
+        from compare.reference import band_error  # noqa: PLC0415
+
         lo, hi = r["band"]
-        off = (h - lo) / lo if h < lo else ((h - hi) / hi if h > hi else 0.0)
+        off = band_error(h, (lo, hi))
         lines.append(f"weir equations at the model's P = {r['P']:g} m (Rehbock, Kindsvater-Carter, SIA): "
                      f"{lo:.4f}-{hi:.4f} m ({100 * off:+.1f} % from the band)")
     if h is not None and r["measured"] is not None:
