@@ -10,9 +10,8 @@
 static int has_predecessor(const Sim *s, int q)
 {
     if (q > 0 && s->segw[q - 1] == s->segw[q]) return 1;
-    const Wall *w = &s->sc.walls[s->segw[q]];
-    const int first = q == 0 || s->segw[q - 1] != s->segw[q];
-    return first && w->nv > 2 && w->pts[0] == w->pts[2 * w->nv - 2] && w->pts[1] == w->pts[2 * w->nv - 1];
+    const Wall *w = &s->sc.walls[s->segw[q]]; /* the first segment: owned only where the polyline closes */
+    return w->nv > 2 && w->pts[0] == w->pts[2 * w->nv - 2] && w->pts[1] == w->pts[2 * w->nv - 1];
 }
 
 /* the force on fluid particle i, per unit mass; returns the contact potential per unit mass [m^2/s^2] */
