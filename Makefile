@@ -110,10 +110,10 @@ report: build/sph .venv/.installed  ## the main job: coarse SPH + coarse OpenFOA
 	$(PY) -m compare runs/sph/A2-dx0.04-trim runs/foam/A2-cell0.04 -o $(OUT)
 
 sweep: build/sph .venv/.installed  ## speed-accuracy ladder of both solvers, and its report page
-	$(PY) -m compare sweep --threads $(THREADS) -o reports/sweep
+	$(PY) -m studies sweep --threads $(THREADS) -o reports/sweep
 
 weir-runs: build/sph .venv/.installed  ## SPH weir runs for the validation page: Table 1 + 56/133/200 l/s at DX (a list) into runs/sph/
-	$(PY) -m compare weir-runs --dx $(DX) --domain $(DOMAIN) --threads $(THREADS) $(if $(strip $(START)),--start $(START))
+	$(PY) -m studies weir-runs --dx $(DX) --domain $(DOMAIN) --threads $(THREADS) $(if $(strip $(START)),--start $(START))
 
 validation: .venv/.installed  ## docs/validation.md: every head of the runs in runs/, against the weir equations at the run's P
 	$(PY) -m compare validation

@@ -5,13 +5,14 @@
     s = score_run(a)                               # heads vs measurement / weir equations, nappes vs Eqs. 1-2
     write_report([a], "reports/default")           # index.html, report.md, *.png, scores.json
 """
+from weirlab.reference import (MEASURED_HEAD, PAPER_SPH, WEIR_EQUATIONS, WeirEquation, lower_nappe, lower_nappe_apex,
+                               measured_head, upper_nappe)
+from weirlab.settle import Steady, settle
+
 from .analysis import Analysis, analyse
 from .readers import Run, RunError, detect_solver, read_run
-from .reference import (MEASURED_HEAD, PAPER_SPH, WEIR_EQUATIONS, WeirEquation, lower_nappe, lower_nappe_apex,
-                        measured_head, upper_nappe)
 from .report import Report, write_report
 from .scores import NappeScore, RunScores, profile_distance, score_run
-from .settle import Steady, settle
 from .surfaces import Profiles, Surface, cubic_spline_2d, foam_surface, particle_indicator, read_off, sph_surface
 
 __all__ = [

@@ -14,8 +14,8 @@ from typing import Sequence
 import numpy as np
 import pyvista as pv
 
-from .reference import FLUME_WIDTH, lower_nappe, upper_nappe
-from .settle import settle
+from weirlab.reference import FLUME_WIDTH, lower_nappe, upper_nappe
+from weirlab.settle import settle
 
 RHO0 = 1000.0  # reference density [kg/m^3]
 _G = 9.81  # [m/s^2]

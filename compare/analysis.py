@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .readers import Run, RunError
-from .reference import GAUGE_X, WEIR_EQUATIONS, measured_head
+from weirlab.reference import GAUGE_X, WEIR_EQUATIONS, measured_head
 from .surfaces import Profiles, Surface, foam_surface, read_off, sph_surface
 
 N_STATIONS = 221  # stations over x in [-1.2 H, 2.2 H] [-]

@@ -1,5 +1,5 @@
 """`python -m compare RUN [RUN ...] [-o DIR] [--window T0 T1]`: the report of one or more runs;
-`python -m compare sweep ...` hands over to compare/sweep.py."""
+`python -m compare validation` writes docs/validation.md (compare.validation)."""
 from __future__ import annotations
 
 import argparse
@@ -10,6 +10,7 @@ from pathlib import Path
 from .analysis import MAX_FRAMES, analyse
 from .readers import RunError, read_run
 from .report import write_report
+from .validation import main_validation
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -78,17 +79,12 @@ def check_out(out: Path, runs: list[Path]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv[:1] in (["validation"], ["weir-runs"]):  # the validation page and the runs it reads
-        from .validation import main_validation, main_weir_runs
-
-        return (main_validation if argv[0] == "validation" else main_weir_runs)(argv[1:])
-    if argv[:1] == ["sweep"]:  # `python -m compare sweep ...`: the speed-accuracy ladder (compare/sweep.py)
-        try:
-            from .sweep import main as sweep_main
-        except ImportError:
-            print("compare: sweep: compare/sweep.py is not there yet; give run directories", file=sys.stderr)
-            return 2
-        return sweep_main(argv[1:])
+    if argv[:1] == ["validation"]:  # the validation page (docs/validation.md)
+        return main_validation(argv[1:])
+    if argv[:1] in (["sweep"], ["weir-runs"]):  # studies that run the solvers live above compare
+        print(f"compare: {argv[0]}: it runs the solvers, so it is `python -m studies {argv[0]}` (make "
+              f"{argv[0]}); compare only reads run directories", file=sys.stderr)
+        return 2
     args = _parser().parse_args(argv)
     if args.max_frames < 1:
         print(f"compare: --max-frames: must be >= 1 (got {args.max_frames})", file=sys.stderr)

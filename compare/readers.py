@@ -18,8 +18,8 @@ from typing import Literal
 import numpy as np
 import pyvista as pv
 
-from .reference import FLUME_WIDTH
-from .settle import Steady
+from weirlab.reference import FLUME_WIDTH
+from weirlab.settle import Steady
 
 Solver = Literal["sph", "openfoam"]
 

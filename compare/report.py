@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.figure import Figure as _MplFigure  # the Agg canvas, without pyplot's global state
 
 from .analysis import Analysis
-from .reference import (LOWER_RANGE, MEASURED_HEAD, UPPER_RANGE, WEIR_EQUATIONS, lower_nappe, measured_head,
+from weirlab.reference import (LOWER_RANGE, MEASURED_HEAD, UPPER_RANGE, WEIR_EQUATIONS, lower_nappe, measured_head,
                         upper_nappe)
 from .scores import RunScores, profile_distance, score_run
 from .surfaces import foam_slice

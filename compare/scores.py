@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .analysis import Analysis
-from .reference import (LOWER_RANGE, UPPER_RANGE, WEIR_EQUATIONS, WEIR_HEIGHT, WES_APEX, band_error, lower_nappe,
+from weirlab.reference import (LOWER_RANGE, UPPER_RANGE, WEIR_EQUATIONS, WEIR_HEIGHT, WES_APEX, band_error, lower_nappe,
                         lower_nappe_apex, measured_head, paper_sph, upper_nappe, weir_band)
 
 

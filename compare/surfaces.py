@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import pyvista as pv
 
-from .reference import GAUGE_X
+from weirlab.reference import GAUGE_X
 
 
 def cubic_spline_2d(q: np.ndarray, h: float) -> np.ndarray:

@@ -1,6 +1,10 @@
-"""OpenFOAM (interFoam, v1912) reference model of the sharp-crested weir; see foam_cases/README.md."""
-from foam_cases.case import (CASES, MEASURED_HEAD, SETTLE, Parameters, ParameterError, parameters_text,
-                             prepare, read_fluxes, read_head, rehbock_head, rehbock_start, run, summarize)
+"""OpenFOAM (interFoam, v1912) reference model of the sharp-crested weir; see foam_cases/README.md.
 
-__all__ = ["CASES", "MEASURED_HEAD", "SETTLE", "Parameters", "ParameterError", "parameters_text", "prepare",
-           "read_fluxes", "read_head", "rehbock_head", "rehbock_start", "run", "summarize"]
+foam_cases.parameters (the typed `system/parameters`), foam_cases.post (the run's records read, its summary
+written), foam_cases.case (the driver: run directory, Allrun, stopping once settled)."""
+from foam_cases.case import prepare, run
+from foam_cases.parameters import CASES, SETTLE, ParameterError, Parameters, parameters_text, rehbock_head, rehbock_start
+from foam_cases.post import read_fluxes, read_head, summarize
+
+__all__ = ["CASES", "SETTLE", "Parameters", "ParameterError", "parameters_text", "prepare", "read_fluxes",
+           "read_head", "rehbock_head", "rehbock_start", "run", "summarize"]

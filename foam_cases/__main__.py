@@ -7,8 +7,9 @@ import signal
 import sys
 from pathlib import Path
 
-from foam_cases.case import (CASES, MAX_END_TIME, MAX_NPROCS, SETTLE, ParameterError, Parameters, check_run_dir,
-                             rehbock_start, run)
+from foam_cases.case import check_run_dir, run
+from foam_cases.parameters import (CASES, MAX_END_TIME, MAX_NPROCS, SETTLE, ParameterError, Parameters,
+                                   rehbock_start)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -16,8 +17,8 @@ def _parser() -> argparse.ArgumentParser:
         prog="python -m foam_cases",
         description="OpenFOAM interFoam (VOF) model of the sharp-crested weir of Lodomez et al. (2014): "
         "copies the template foam_cases/weir into a run directory, meshes meshes/weir.geo with gmsh, runs "
-        "interFoam, writes RUN/head.csv (head at x = -1.5 m over time) and RUN/summary.json. Stops once the "
-        f"head has settled (compare.settle, window {SETTLE['window']} s, tol {SETTLE['tol']} m, "
+        f"interFoam, writes RUN/head.csv (head at x = {Parameters().x_gauge:g} m over time) and RUN/summary.json. Stops once the "
+        f"head has settled (weirlab.settle, window {SETTLE['window']} s, tol {SETTLE['tol']} m, "
         f"t_min {SETTLE['t_min']} s) plus one window, or at --t-end.")
     ap.add_argument("--case", default="A2", help=f"Table 1 case, one of {', '.join(CASES)} (sets Q and z; "
                     "default A2)")

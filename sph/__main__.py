@@ -13,19 +13,23 @@ is 128 + the signal number. The core runs in its own process group and dies with
 from __future__ import annotations
 
 import argparse
-import csv
 import ctypes
 import json
 import math
 import os
 import re
-import shutil
 import signal
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from weirlab import rundir
+from weirlab.readers import read_probes
+from weirlab.reference import band_error, measured_head, paper_sph, weir_band
+from weirlab.rundir import RunDirError
+from weirlab.settle import settle
 
 from . import scene as _scene
 from .scene import REPO, SceneError
@@ -175,10 +179,6 @@ def _common(p: argparse.ArgumentParser, steady: bool = True) -> None:
                    help="stop the core after N time steps (a smoke test; the run ends 'completed' early)")
 
 
-class RunDirError(Exception):
-    """A run directory that may not be written: it exists, or is not an SPH run, or has a bad name."""
-
-
 # what an SPH run directory holds: the front end's scene.json, the core's outputs and their temporary
 # names, its checkpoint, and compare sweep's marker
 RUN_FILES = frozenset({"scene.json", "summary.json", "probes.csv", "series.pvd", "log.txt", "sweep_rung.json"})
@@ -232,23 +232,11 @@ def run_name_ok(name: str) -> bool:
 
 
 def claim(run: Path, force: bool) -> str:
-    """Make ``run`` a fresh, empty run directory: create it, or (``force``) replace an earlier SPH run.
-    Returns what was done ("created", "empty": an existing empty directory used, or "replaced");
-    RunDirError when the directory may not be used."""
-    if run.exists() or run.is_symlink():
-        if run.is_dir() and not run.is_symlink() and not any(run.iterdir()):
-            return "empty"  # an empty directory: nothing to lose
-        if not force:
-            raise RunDirError(f"{run}: exists; give another -o, remove it, or --force to replace an earlier SPH "
-                              "run there")
-        if not is_sph_run(run):
-            raise RunDirError(f"{run}: exists and is not an SPH run directory (it holds other files); not "
-                              "replacing it")
-        shutil.rmtree(run)
-        run.mkdir()
-        return "replaced"
-    run.mkdir(parents=True)
-    return "created"
+    """Make ``run`` a fresh, empty run directory by the one run-directory rule (weirlab.rundir): create it,
+    or (``force``) replace an earlier SPH run. Returns what was done ("created", "empty": an existing empty
+    directory used, or "replaced"); RunDirError when the directory may not be used."""
+    did = rundir.claim(run, force, is_sph_run, "SPH")
+    return {"create": "created", "replace": "replaced"}.get(did, did)
 
 
 def prepare(scene_path: Path, out: Path | None, overrides: list[str], until_steady: bool = False) -> tuple[dict, Path]:
@@ -422,11 +410,8 @@ def _check_only(run: Path, force: bool, resume: bool, res: dict) -> None:
     """--check: the run directory would be accepted (nothing is created)."""
     if resume:
         _check_resume(run, res)
-    elif (run.exists() or run.is_symlink()) and not (run.is_dir() and not any(run.iterdir())):
-        if not force:
-            raise RunDirError(f"{run}: exists; give another -o, remove it, or --force to replace an earlier SPH run")
-        if not is_sph_run(run):
-            raise RunDirError(f"{run}: exists and is not an SPH run directory; not replacing it")
+    else:
+        rundir.check(run, force, is_sph_run, "SPH")
     print(f"sph: scene valid; would {'resume' if resume else 'write'} {run}")
 
 
@@ -489,30 +474,8 @@ def _weir(a: argparse.Namespace) -> int:
     return rc
 
 
-def read_probes(path: Path) -> dict[str, list[float]]:
-    """probes.csv as columns (NaN where dry)."""
-    with open(path, newline="") as f:
-        rd = csv.reader(f)
-        head = next(rd)
-        cols: dict[str, list[float]] = {h: [] for h in head}
-        for row in rd:
-            if len(row) != len(head):
-                continue  # a row being written
-            for h, v in zip(head, row):
-                try:
-                    cols[h].append(float(v))
-                except ValueError:
-                    cols[h].append(math.nan)
-    return cols
-
-
 def weir_report(run: Path, res: dict, sc: dict, Q: float, case: str) -> dict:
-    """Settled head (compare.settle on the head probe) beside the measured head and the paper's SPH."""
-    from compare.reference import weir_band  # noqa: PLC0415
-    from compare.settle import settle  # noqa: PLC0415
-
-    from .weir import measured_head  # noqa: PLC0415
-
+    """Settled head (weirlab.settle on the head probe) beside the measured head and the paper's SPH."""
     P = _model_P(res)
     p = read_probes(run / "probes.csv")
     st = res["run"]["steady"]
@@ -528,8 +491,9 @@ def weir_report(run: Path, res: dict, sc: dict, Q: float, case: str) -> dict:
         "run": str(run), "case": case, "Q": Q, "dx": res["numerics"]["dx"], "domain": w["domain"],
         "settled": s.settled, "t_settled": s.t_settled, "head": s.mean if s.settled else None,
         "head_std": s.std, "head_tail": sum(tail) / len(tail) if tail else None, "t_end": t[-1],
-        "measured": measured_head(w, Q),
-        "h_sph_paper": w.get("cases", {}).get(case, {}).get("h_sph_paper") if case else None,
+        "measured": measured_head(Q),
+        "h_sph_paper": next((r.head for r in paper_sph(Q) if r.name == case), None),
+        "gauge_x": next((pr["x"] for pr in res["probes"] if pr["name"] == st["probe"]), None),
         "status": summ.get("status"), "wall_s": summ.get("wall_time_s"),
         "particles": summ.get("particles", {}), "n_fluid_end": p["n_fluid"][-1],
         "c0": summ.get("physics", {}).get("c0", res["physics"]["c0"]),
@@ -551,16 +515,15 @@ def format_report(r: dict) -> str:
     if pt:
         lines.append(f"particles: injected {pt.get('injected')}, removed {pt.get('removed')}, lost {pt.get('lost')}, "
                      f"boundary {pt.get('boundary')}")
+    where = f"head at x = {r['gauge_x']:g} m" if r.get("gauge_x") is not None else "head"
     if r["settled"]:
         h = r["head"]
-        lines.append(f"head 1.5 m upstream: {h:.4f} m (settled at t = {r['t_settled']:.2f} s, std {r['head_std']:.4f} m)")
+        lines.append(f"{where}: {h:.4f} m (settled at t = {r['t_settled']:.2f} s, std {r['head_std']:.4f} m)")
     else:
         h = r["head_tail"]
-        lines.append(f"head 1.5 m upstream: NOT SETTLED; mean of the last window {h:.4f} m" if h is not None
-                     else "head 1.5 m upstream: no value (dry probe)")
+        lines.append(f"{where}: NOT SETTLED; mean of the last window {h:.4f} m" if h is not None
+                     else f"{where}: no value (dry probe)")
     if h is not None and r.get("band"):
-        from compare.reference import band_error  # noqa: PLC0415
-
         lo, hi = r["band"]
         off = band_error(h, (lo, hi))
         lines.append(f"weir equations at the model's P = {r['P']:g} m (Rehbock, Kindsvater-Carter, SIA): "

@@ -21,6 +21,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from weirlab.reference import LOWER_RANGE, lower_nappe, measured_head, paper_sph, upper_nappe
+from weirlab.reference import weir_equation_head as _weq_head
+
 from .scene import REPO, SceneError
 
 Point = tuple[float, float]
@@ -199,14 +202,6 @@ def resolve_case(w: dict, scene_file: str | os.PathLike) -> tuple[float, float, 
     return float(Q), float(z), case
 
 
-def measured_head(w: dict, Q: float) -> float | None:
-    """The measured head [m] for discharge Q from ``weir.measured`` (exact match within 0.5 l/s)."""
-    for q, h in w.get("measured", []):
-        if abs(q - Q) < 5e-4:
-            return h
-    return None
-
-
 def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     """Expand a validated weir scene into scene.json pieces (fluid, walls, inlet, outlet, probes, c0)."""
     w = scene["weir"]
@@ -301,17 +296,15 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         c0 = 10.0 * max(v_fall, math.sqrt(g * (y_top - y_floor)))
     info = {"case": case, "Q": Q, "q": q, "z": z, "level": level, "start": start, "domain": dom, "c0_rule": rule,
             "v_fall": v_fall, "params": prm, "geometry": str(geo_path), "y_down": y_down,
-            "measured": measured_head(w, Q),
-            "h_sph_paper": w.get("cases", {}).get(case, {}).get("h_sph_paper") if case else None}
+            "measured": measured_head(Q),
+            "h_sph_paper": next((r.head for r in paper_sph(Q) if r.name == case), None)}
     return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info)
 
 
 def weir_equation_head(q: float, P: float, g: float) -> float:
     """The head [m] over a sharp crest of height P [m] at q [m^2/s]: the mean of the weir equations
-    (compare.reference: Rehbock, Kindsvater-Carter, SIA, which agree within about 1.5 %)."""
-    from compare.reference import WEIR_EQUATIONS  # noqa: PLC0415
-
-    return sum(e.head(q, P, 1.0) for e in WEIR_EQUATIONS) / len(WEIR_EQUATIONS)
+    (weirlab.reference: Rehbock, Kindsvater-Carter, SIA, which agree within about 1.5 %)."""
+    return _weq_head(q, P, 1.0)
 
 
 def warm_start(x_in: float, y_floor: float, x_face: float, h: float, q: float, P: float, g: float, dx: float,
@@ -321,8 +314,6 @@ def warm_start(x_in: float, y_floor: float, x_face: float, h: float, q: float, P
     [-1, 0], joined linearly to h at x = -3h), and the nappe between Eq. 2 (lower) and Eq. 1 (upper) for
     x/h in [0, 1.5] in strips 2 dx wide, each moving along the nappe's mid-line at the Bernoulli speed
     sqrt(2 g (H - y)) of its mid-point, H = h + (q / (P + h))^2 / 2g the energy head above the crest."""
-    from compare.reference import LOWER_RANGE, lower_nappe, upper_nappe  # noqa: PLC0415
-
     top: list[list[float]] = []
     xa = max(x_in, x_face - 3.0 * h)
     for x in _ticks(x_in, xa, 4.0 * dx)[:-1]:

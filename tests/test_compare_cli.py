@@ -62,11 +62,9 @@ def test_errors_name_the_missing_file_and_write_nothing(runs, tmp_path, capsys):
     assert main([str(runs[0]), "-o", str(out), "--window", "20", "30"]) == 1
     assert "no frame in the window 20..30 s" in capsys.readouterr().err
     assert not out.exists()
-    try:
-        import compare.sweep  # noqa: F401
-    except ImportError:
-        assert main(["sweep"]) == 2
-        assert "compare/sweep.py is not there yet" in capsys.readouterr().err
+    for cmd in ("sweep", "weir-runs"):  # they run the solvers: studies, the layer above compare
+        assert main([cmd]) == 2
+        assert f"python -m studies {cmd}" in capsys.readouterr().err
 
 
 def test_help_and_subprocess(runs, tmp_path):

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from compare.reference import (MEASURED_HEAD, PAPER_SPH, WEIR_EQUATIONS, lower_nappe, lower_nappe_apex,
+from weirlab.reference import (MEASURED_HEAD, PAPER_SPH, WEIR_EQUATIONS, lower_nappe, lower_nappe_apex,
                                measured_head, paper_sph, upper_nappe)
 
 # validation-data.md, "Heads these give for P = 2.8 m, b = 0.2 m, g = 9.81 m/s^2"

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from compare.settle import Steady, settle
+from weirlab.settle import Steady, settle
 
 
 def test_constant_settles_at_the_first_allowed_time():

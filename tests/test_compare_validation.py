@@ -8,7 +8,7 @@ import json
 import pytest
 
 from compare._synthetic import write_sph_run
-from compare.reference import WEIR_EQUATIONS
+from weirlab.reference import WEIR_EQUATIONS
 from compare.validation import band, band_error, main_validation, read_row
 
 

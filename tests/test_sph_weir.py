@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from compare.reference import WEIR_EQUATIONS
-from compare.settle import settle
+from weirlab.reference import WEIR_EQUATIONS
+from weirlab.settle import settle
 from sph.__main__ import read_probes
 
 REPO = Path(__file__).resolve().parent.parent

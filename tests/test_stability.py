@@ -510,7 +510,7 @@ def test_coarsest_resolution_that_still_gives_a_jet(tmp_path):
 def test_weir_extreme_discharges_settle_near_rehbock(tmp_path, Q):
     """Until the head settles, dx = 0.06 m: within 8 % of Rehbock at the model's P (the trimmed domain's
     2 m weir); the classical equations sit within a few % of the measurements at 156 l/s."""
-    from compare.reference import WEIR_EQUATIONS
+    from weirlab.reference import WEIR_EQUATIONS
 
     d = _weir(tmp_path, f"q{Q}", "--Q", str(Q), "--z", "3.0", "--dx", "0.06")
     _weir_physical(d)

@@ -164,7 +164,7 @@ def test_warm_start_is_the_weir_equations_head_with_the_nappe_flowing(tmp_path):
     """weir.start = "weir_equations": the reservoir stands at the weir equations' head for q at the model's P
     (their mean) far upstream, drawn down along Eq. 1 to the crest; the nappe strips between Eqs. 2 and 1 move
     along their mid-line at the Bernoulli speed of their mid-point; a short run of it starts and stays clean."""
-    from compare.reference import WEIR_EQUATIONS, lower_nappe, upper_nappe
+    from weirlab.reference import WEIR_EQUATIONS, lower_nappe, upper_nappe
 
     r = _resolve('weir.case="B1"', 'weir.start="weir_equations"', "numerics.dx=0.08")
     q, P, g = 0.089 / 0.2, 2.0, 9.81

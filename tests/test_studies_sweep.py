@@ -1,4 +1,4 @@
-"""compare.sweep: the speed-accuracy sweep's arithmetic (observed order, cost estimates from short runs,
+"""studies.sweep: the speed-accuracy sweep's arithmetic (observed order, cost estimates from short runs,
 cheapest run per accuracy level), its reuse rule, and its report on synthetic runs (no solver runs here;
 the real ladder is `make sweep`)."""
 from __future__ import annotations
@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from compare import sweep
+from studies import sweep
 from compare._synthetic import write_foam_run, write_sph_run
-from compare.reference import MEASURED_HEAD, WEIR_EQUATIONS
+from weirlab.reference import MEASURED_HEAD, WEIR_EQUATIONS
 
 REPO = Path(__file__).resolve().parent.parent
 HM = MEASURED_HEAD[0.156]  # [m] measured head at 156 l/s
@@ -90,7 +90,7 @@ def test_ladder_runs_coarse_first_and_every_series():
 
 
 def test_sph_reuse_matches_the_resolved_scene_but_not_another_dx(tmp_path):
-    wanted = sweep._sph_wanted("A2", sweep.Rung("sph", "trim", 0.08))
+    wanted = sweep.sph_wanted("A2", sweep.Rung("sph", "trim", 0.08))
     assert wanted is not None and wanted["numerics"]["dx"] == 0.08
     run = tmp_path / "r"
     run.mkdir()
@@ -106,7 +106,7 @@ def test_sph_reuse_matches_the_resolved_scene_but_not_another_dx(tmp_path):
 
 
 def test_foam_reuse_ignores_end_time_only(tmp_path):
-    wanted = sweep._foam_wanted("A2", sweep.Rung("foam", "vof", 0.04))
+    wanted = sweep.foam_wanted("A2", sweep.Rung("foam", "vof", 0.04))
     run = tmp_path / "f"
     run.mkdir()
     (run / "summary.json").write_text(json.dumps({"parameters": {**wanted, "endTime": 12.0}}))
@@ -212,6 +212,6 @@ def test_bad_options_exit_2_naming_the_option(argv, msg, capsys, tmp_path):
     assert not (tmp_path / "x").exists()
 
 
-def test_help_through_python_m_compare():
-    r = subprocess.run([sys.executable, "-m", "compare", "sweep", "--help"], cwd=REPO, capture_output=True, text=True)
+def test_help_through_python_m_studies():
+    r = subprocess.run([sys.executable, "-m", "studies", "sweep", "--help"], cwd=REPO, capture_output=True, text=True)
     assert r.returncode == 0 and "--budget-s" in r.stdout and "--fresh" in r.stdout

@@ -1,14 +1,22 @@
-"""The steady-head rule shared by both solvers (the SPH core implements the same rule in C).
+"""The steady-head rule, one definition for both solvers (the SPH core implements the same rule in C,
+sph/steady.c, and gets its parameters from scene.json; the OpenFOAM driver applies this module).
 
-A probe series y(t) has settled at the first sample time t >= t_min + 2 W at which the means of y over the
-two consecutive windows [t - 2W, t - W) and [t - W, t] differ by less than tol. The settled value is the
-mean of y over [t_settled - W, t_end]. Units: t and W in seconds, y and tol in metres.
+A probe series y(t) has settled at the first sample time t >= t_min + 2 W (and t - t_first >= 2 W) at
+which the means of y over the two consecutive windows [t - 2W, t - W) and [t - W, t] differ by less than
+tol. The settled value is the mean of y over [t_settled - W, t_end]. Units: t and W in seconds, y and tol
+in metres.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+
+# The rule both solvers' weir runs use (sph/WEIR.md and foam_cases/README.md give the measurements behind it)
+WINDOW = 2.0  # W [s]: about one seiche period of the reservoir, 2 L / sqrt(g (P + h)) = 1.7-2.3 s
+TOL = 0.003  # [m]
+T_MIN = 6.0  # [s]
+RULE: dict[str, float] = {"window": WINDOW, "tol": TOL, "t_min": T_MIN}
 
 
 @dataclass(frozen=True)
@@ -30,7 +38,8 @@ class Steady:
 
 
 def settle(t: np.ndarray, y: np.ndarray, window: float, tol: float, t_min: float = 0.0) -> Steady:
-    """Apply the steady rule to samples y(t) (NaN samples are ignored)."""
+    """Apply the steady rule to samples y(t) (NaN samples are ignored); ``settle(t, y, **RULE)`` is the
+    weir runs' rule."""
     if window <= 0 or tol <= 0:
         raise ValueError(f"settle: window and tol must be > 0 (got window={window}, tol={tol})")
     t = np.asarray(t, dtype=float)
@@ -44,8 +53,7 @@ def settle(t: np.ndarray, y: np.ndarray, window: float, tol: float, t_min: float
         t, y = t[order], y[order]
     if t.size == 0:
         return Steady(False, None, None, None, None)
-    # prefix sums for O(n) window means
-    c = np.concatenate([[0.0], np.cumsum(y)])
+    c = np.concatenate([[0.0], np.cumsum(y)])  # prefix sums for O(n) window means
     for k, tk in enumerate(t):
         if tk < t_min + 2.0 * window or tk - t[0] < 2.0 * window:
             continue

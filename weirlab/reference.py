@@ -1,7 +1,9 @@
-"""Reference data: the paper's nappe equations, the measured and the paper's SPH heads, the classical
-sharp-crested weir equations. Every number carries its source; see /work/shared/reference/validation-data.md.
+"""Reference data of the weir: the paper's Table 1, its measured and SPH heads, its nappe equations, and the
+classical sharp-crested weir equations. Every number carries its source (Lodomez et al. 2014; the
+collected values and their sources: /work/shared/reference/validation-data.md). The geometry (weir height,
+gauge station, flume width) is read from meshes/weir.geo (weirlab.geometry), not typed here.
 
-Coordinates are the paper's: origin at the crest, x downstream, y up, both divided by the upstream head h.
+Coordinates are the paper's: origin at the crest, x downstream, y up; the nappe equations in x/h, y/h.
 """
 from __future__ import annotations
 
@@ -11,21 +13,30 @@ from typing import Callable
 
 import numpy as np
 
-G = 9.81  # gravity [m/s^2] (the value the reference table's heads were solved with)
-WEIR_HEIGHT = 2.8  # P, weir height above the reservoir floor [m] (paper, section 2.1)
-FLUME_WIDTH = 0.2  # b, flume / spillway width [m] (paper, section 2.1); a 2D run carries q = Q / b
-GAUGE_X = -1.5  # head-gauge station [m] (paper: h measured 1.5 m upstream of the crest)
+from .geometry import read_geo
+
+_GEO = read_geo()
+G = 9.81  # gravity [m/s^2] (the value the reference heads were solved with)
+WEIR_HEIGHT = _GEO["P"]  # P, weir height above the reservoir floor [m] (paper, Sect. 2.1)
+RESERVOIR_LENGTH = _GEO["L_res"]  # reservoir length upstream of the plate [m] (paper, Sect. 2.1)
+FLUME_WIDTH = _GEO["width"]  # b, flume / spillway width [m] (paper, Sect. 2.1); a 2D run carries q = Q / b
+GAUGE_X = _GEO["x_gauge"]  # head-gauge station [m] (paper: h measured 1.5 m upstream of the crest)
+CREST = (0.0, 0.0)  # the crest [m]: the origin of meshes/weir.geo's coordinates
 
 UPPER_RANGE = (-1.0, 2.0)  # validity of Eq. 1 in x/h [-] (open interval)
 LOWER_RANGE = (0.0, 1.5)  # validity of Eq. 2 in x/h [-] (open interval)
 
-# Measured upstream heads [m] by discharge [m^3/s] (paper, sections 2 and 4, Table 2).
+# The one matching rule from a discharge to the paper's data: the paper gives discharges to 1 l/s, so a
+# discharge within half of that, 0.5 l/s, is the paper's.
+Q_MATCH = 5e-4  # [m^3/s]
+
+# Measured upstream heads [m] by discharge [m^3/s] (paper, Sect. 4 and Table 2).
 MEASURED_HEAD: dict[float, float] = {0.156: 0.565, 0.111: 0.474, 0.089: 0.406}
 
 
 @dataclass(frozen=True)
 class PaperRun:
-    """One of the paper's SPH simulations (Table 1) and the head it reported (section 4, Table 2)."""
+    """One of the paper's SPH simulations (Table 1) and the head it reported (Sect. 4, Table 2)."""
 
     name: str
     Q: float  # discharge [m^3/s]
@@ -33,6 +44,7 @@ class PaperRun:
     head: float  # the paper's SPH upstream head [m]
 
 
+# Table 1 of the paper (discharge, initial depth) with the SPH head of each run (Table 2)
 PAPER_SPH: tuple[PaperRun, ...] = (
     PaperRun("A1", 0.156, 3.3, 0.562),
     PaperRun("A2", 0.156, 3.0, 0.559),
@@ -40,6 +52,7 @@ PAPER_SPH: tuple[PaperRun, ...] = (
     PaperRun("B1", 0.089, 2.8, 0.391),
     PaperRun("B2", 0.111, 3.0, 0.451),
 )
+CASES: dict[str, PaperRun] = {r.name: r for r in PAPER_SPH}  # Table 1 by case name
 
 # WES / USBR standard crest as a lower nappe, in sharp-crest units (validation-data.md: a recollection,
 # not a quote): apex about 0.11 h above the crest at about x = 0.25 h.
@@ -47,6 +60,32 @@ WES_APEX = (0.25, 0.11)  # (x/h, y/h) [-]
 
 _EQ1 = (-0.0455, -0.2269, -0.2217, 0.8729)  # Eq. 1 coefficients, highest power first
 _EQ2 = (-0.2871, 1.1018, -1.9044, 0.8773, 0.0217)  # Eq. 2 coefficients, highest power first
+
+
+def _same_Q(a: float, b: float) -> bool:
+    return abs(a - b) <= Q_MATCH
+
+
+def measured_head(Q: float | None) -> float | None:
+    """The measured head [m] at discharge Q [m^3/s] (within Q_MATCH of a measured one), else None."""
+    if Q is None:
+        return None
+    return next((h for q, h in MEASURED_HEAD.items() if _same_Q(Q, q)), None)
+
+
+def paper_sph(Q: float | None) -> tuple[PaperRun, ...]:
+    """The paper's SPH runs at discharge Q [m^3/s] (within Q_MATCH)."""
+    if Q is None:
+        return ()
+    return tuple(r for r in PAPER_SPH if _same_Q(Q, r.Q))
+
+
+def case_of(Q: float | None, z: float | None) -> str:
+    """The Table 1 case with discharge Q [m^3/s] (within Q_MATCH) and initial depth z [m] (within 1 mm),
+    else ''."""
+    if Q is None or z is None:
+        return ""
+    return next((r.name for r in PAPER_SPH if _same_Q(Q, r.Q) and abs(z - r.z) <= 1e-3), "")
 
 
 def upper_nappe(xh: np.ndarray | float) -> np.ndarray:
@@ -103,9 +142,10 @@ class WeirEquation:
         return 0.5 * (lo + hi)
 
 
+REHBOCK = WeirEquation("Rehbock 1929", "common textbooks", "textbook form",
+                       lambda h, P: 0.611 + 0.08 * h / P)
 WEIR_EQUATIONS: tuple[WeirEquation, ...] = (
-    WeirEquation("Rehbock 1929", "common textbooks", "textbook form",
-                 lambda h, P: 0.611 + 0.08 * h / P),
+    REHBOCK,
     WeirEquation("Kindsvater-Carter", "Kindsvater & Carter 1957 (via Blevins), full width",
                  "h > 0.03 m, h/P < 2",
                  lambda h, P: 0.602 + 0.075 * h / P, dh=0.001),
@@ -120,26 +160,14 @@ def weir_band(Q: float, P: float = WEIR_HEIGHT, b: float = FLUME_WIDTH) -> tuple
     return min(hs), max(hs)
 
 
+def weir_equation_head(Q: float, P: float = WEIR_HEIGHT, b: float = FLUME_WIDTH) -> float:
+    """The mean head [m] of the weir equations at Q [m^3/s] (they agree within about 1.5 %)."""
+    return sum(e.head(Q, P, b) for e in WEIR_EQUATIONS) / len(WEIR_EQUATIONS)
+
+
 def band_error(h: float | None, band: tuple[float, float] | None) -> float | None:
     """Relative distance of a head h to a band (lo, hi): 0 inside, (h - lo)/lo below, (h - hi)/hi above."""
     if h is None or band is None:
         return None
     lo, hi = band
     return (h - lo) / lo if h < lo else ((h - hi) / hi if h > hi else 0.0)
-
-
-def measured_head(Q: float | None, rtol: float = 0.01) -> float | None:
-    """The measured head [m] at discharge Q [m^3/s] if Q is one of the measured ones (within rtol), else None."""
-    if Q is None:
-        return None
-    for q, h in MEASURED_HEAD.items():
-        if abs(Q - q) <= rtol * q:
-            return h
-    return None
-
-
-def paper_sph(Q: float | None, rtol: float = 0.01) -> tuple[PaperRun, ...]:
-    """The paper's SPH runs at discharge Q [m^3/s] (within rtol)."""
-    if Q is None:
-        return ()
-    return tuple(r for r in PAPER_SPH if abs(Q - r.Q) <= rtol * r.Q)

@@ -1,0 +1,62 @@
+"""The one run-directory rule of both solvers, and atomic writes.
+
+A run directory is created fresh, or used when it exists and is empty; otherwise it is refused, unless
+``force`` is given and the directory is recognisably an earlier run of the same tool (the tool's own
+``is_ours`` test: nothing in it but what that tool writes), which is then replaced. Nothing else is ever
+deleted.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+from typing import Callable, Literal
+
+Action = Literal["create", "empty", "replace"]
+
+
+class RunDirError(ValueError):
+    """A run directory that may not be used; the message names it and says why."""
+
+
+def check(run: Path, force: bool, is_ours: Callable[[Path], bool], tool: str) -> Action:
+    """What claiming ``run`` would do: 'create' (absent), 'empty' (an empty directory, used as it is) or
+    'replace' (``force``, an earlier run of ``tool``). RunDirError when it may not be used. Changes nothing."""
+    run = Path(run)
+    if not (run.exists() or run.is_symlink()):
+        return "create"
+    if run.is_dir() and not run.is_symlink() and not any(run.iterdir()):
+        return "empty"
+    if not force:
+        raise RunDirError(f"{run}: exists; give another -o, remove it, or --force to replace an earlier {tool} "
+                          "run there")
+    if not is_ours(run):
+        # "an SPH run" (an acronym read letter by letter), "a foam_cases run"
+        article = "an" if (tool.isupper() and tool[0] in "AEFHILMNORSX") or tool[0] in "aeiou" else "a"
+        raise RunDirError(f"{run}: exists and is not {article} {tool} run directory (it holds other files); "
+                          "not replacing it")
+    return "replace"
+
+
+def claim(run: Path, force: bool, is_ours: Callable[[Path], bool], tool: str, make: bool = True) -> Action:
+    """Apply :func:`check`: remove an earlier run being replaced, then (``make``) create the empty
+    directory and its parents. Returns the action taken."""
+    run = Path(run)
+    what = check(run, force, is_ours, tool)
+    if what == "replace":
+        shutil.rmtree(run)
+    if make and what != "empty":
+        run.mkdir(parents=True)
+    return what
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` under a temporary name in the same directory, then rename it over."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
