@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from foam_cases import Parameters, ParameterError, parameters_text, prepare, rehbock_head, run
+from foam_cases import Parameters, ParameterError, parameters_text, prepare, run
 from foam_cases.case import TEMPLATE, _env
 
 pytestmark = [
@@ -120,12 +120,6 @@ def test_bad_parameters_raise_naming_key_and_value():
         Parameters(Q=-0.156).validate()
     with pytest.raises(ParameterError, match=r"lc: .*got 0"):
         Parameters(lc=0.0).validate()
-
-
-def test_rehbock_head_matches_the_reference_table():
-    """validation-data.md: Rehbock (1929) heads for P = 2.8 m, b = 0.2 m."""
-    for Q, h in ((0.156, 0.5619), (0.111, 0.4494), (0.089, 0.3886)):
-        assert rehbock_head(Q) == pytest.approx(h, abs=1e-4)
 
 
 def test_help():

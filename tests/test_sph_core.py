@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sph.scene import PRESETS
+
 ROOT = Path(__file__).resolve().parents[1]
 SPH = ROOT / "build" / "sph"
 G = 9.81
@@ -44,11 +46,8 @@ def scene(
     **numerics,
 ) -> dict:
     """A resolved scene (sph/SCENE.md) with the paper preset, overridable per key."""
-    num = {
-        "preset": "paper", "dx": dx, "h_over_dx": 1.3, "cfl": 0.2, "kernel": "cubic_spline",
-        "viscosity": "artificial", "alpha": 0.1, "beta": 0.0, "boundary": "repulsive",
-        "density": "continuity", "delta": 0.1, "integrator": "rk2", "smoothing_length": "constant",
-    }
+    num = {"preset": "paper", "dx": dx, "h_over_dx": 1.3, "cfl": 0.2, "delta": 0.1, "smoothing_length": "constant",
+           **PRESETS["paper"]}
     num.update(numerics)
     return {
         "format": "weirlab-sph-scene/1", "name": "test", "source": "tests/test_sph_core.py",

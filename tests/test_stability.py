@@ -27,6 +27,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sph.scene import PRESETS
+
 REPO = Path(__file__).resolve().parent.parent
 CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))
 G = 9.81  # [m/s^2]
@@ -47,9 +49,8 @@ def _built() -> None:
 def scene(fluid, free_surface, walls, domain, dx, t_end, probes=(), physics=None, velocity=(0.0, 0.0),
           snapshot_interval=0.1, **numerics) -> dict:
     """A resolved scene (sph/SCENE.md), the paper preset, overridable per key."""
-    num = {"preset": "paper", "dx": dx, "h_over_dx": 1.3, "cfl": 0.2, "kernel": "cubic_spline",
-           "viscosity": "artificial", "alpha": 0.1, "beta": 0.0, "boundary": "repulsive", "density": "continuity",
-           "delta": 0.1, "integrator": "rk2", "smoothing_length": "constant"}
+    num = {"preset": "paper", "dx": dx, "h_over_dx": 1.3, "cfl": 0.2, "delta": 0.1, "smoothing_length": "constant",
+           **PRESETS["paper"]}
     num.update(numerics)
     ph = {"rho0": RHO0, "gravity": [0.0, -G], "gamma": GAMMA, "c0": 0.0, "c0_vmax": 0.0, "nu": 1e-6}
     ph.update(physics or {})

@@ -1,4 +1,5 @@
-"""compare.settle: the steady rule shared by both solvers."""
+"""weirlab.settle: the steady rule shared by both solvers."""
+import json
 import math
 
 import numpy as np
@@ -51,9 +52,17 @@ def test_bad_arguments_fail_loudly():
         settle(t, t[:-1], 1.0, 0.1)
 
 
-def test_as_dict():
-    d = Steady(True, 8.0, (6.0, 20.0), 0.5, 0.0).as_dict()
-    assert d == {"settled": True, "t_settled": 8.0, "window": [6.0, 20.0], "mean": 0.5, "std": 0.0}
+def test_as_dict_is_the_json_of_the_result():
+    """summary.json's steady table: the window is [t_settled - W, t_end], the mean and std those of the
+    samples in it, and it survives JSON."""
+    t = np.arange(0, 20, 0.01)
+    y = 0.5 + 0.01 * np.sin(2 * np.pi * t / 0.5)
+    s = settle(t, y, 2.0, 1e-3, t_min=1.0)
+    d = json.loads(json.dumps(s.as_dict()))
+    assert d["settled"] and d["window"] == [pytest.approx(d["t_settled"] - 2.0), t[-1]]
+    sel = t >= d["t_settled"] - 2.0
+    assert d["mean"] == pytest.approx(y[sel].mean(), abs=1e-12) and d["std"] == pytest.approx(y[sel].std(), abs=1e-12)
+    assert Steady(**{**d, "window": tuple(d["window"])}) == s
 
 
 def test_samples_out_of_order_are_taken_in_time_order():
