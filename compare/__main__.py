@@ -1,4 +1,4 @@
-"""python -m compare: the report (compare/cli.py), or `python -m compare sweep ...` (compare/sweep.py)."""
+"""python -m compare: the report of run directories, or `python -m compare validation` (compare/cli.py)."""
 import sys
 
 from .cli import main

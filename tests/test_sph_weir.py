@@ -1,7 +1,7 @@
 """The CI regression of the SPH weir at a high and a low discharge: `make run-sph`'s default run, the paper's A2
 (156 l/s, z = 3.0 m), and B1 (89 l/s, z = 2.8 m), on the trimmed weir at dx = 0.04 m with the scene's preset.
 Each must settle near the weir equations evaluated at the model's own weir height P (Rehbock,
-Kindsvater-Carter, SIA: compare.reference), keep its particle books balanced, lose nothing and leak no
+Kindsvater-Carter, SIA: weirlab.reference), keep its particle books balanced, lose nothing and leak no
 particle into a wall. The measured heads are not the yardstick at 89 l/s: they sit 4-6 % above every weir
 equation there (compare/README.md)."""
 from __future__ import annotations

@@ -14,6 +14,8 @@ import pytest
 
 from sph import scene as S
 from sph import weir as W
+from weirlab.reference import CASES, measured_head
+from weirlab.settle import RULE
 
 REPO = Path(__file__).resolve().parent.parent
 GEO = REPO / "meshes" / "weir.geo"
@@ -190,3 +192,18 @@ def test_warm_start_is_the_weir_equations_head_with_the_nappe_flowing(tmp_path):
     assert out.returncode == 0, out.stderr + out.stdout
     summ = json.loads((run / "summary.json").read_text())
     assert summ["status"] == "completed" and summ["particles"]["crossed_wall"] == 0 and summ["particles"]["lost"] == 0
+
+
+def test_the_weir_scene_takes_the_paper_and_the_steady_rule_from_weirlab():
+    """weirlab is the one source of the paper's Table 1 and of the steady rule: the cases weir.case names
+    are its rows, the resolved weir scene (scene.json, what the core applies) carries its rule, and the head
+    reported beside the measured and the paper's SPH head is weirlab's."""
+    cases = S.load(SCENE)["weir"]["cases"]
+    assert {n: (c["Q"], c["z"]) for n, c in cases.items()} == {n: (r.Q, r.z) for n, r in CASES.items()}
+    for name, r in CASES.items():
+        res = _resolve(f'weir.case="{name}"')
+        assert {k: res["run"]["steady"][k] for k in RULE} == RULE
+        assert res["inlets"][0]["q"] == pytest.approx(r.Q / 0.2, rel=1e-12)
+    b = W.build(S.load(SCENE, ['weir.case="B1"']), SCENE)
+    assert b.info["measured"] == measured_head(CASES["B1"].Q) and b.info["h_sph_paper"] == CASES["B1"].head
+    assert b.probes[0]["x"] == W.read_geo(GEO).params["x_gauge"]

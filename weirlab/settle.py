@@ -12,10 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# The rule both solvers' weir runs use (sph/WEIR.md and foam_cases/README.md give the measurements behind it)
-WINDOW = 2.0  # W [s]: about one seiche period of the reservoir, 2 L / sqrt(g (P + h)) = 1.7-2.3 s
-TOL = 0.003  # [m]
-T_MIN = 6.0  # [s]
+# The rule both solvers' weir runs use; sph/WEIR.md and foam_cases/README.md give the measurements behind it.
+WINDOW = 2.0  # W [s]: about one seiche period of the reservoir, 2 L / sqrt(g (P + h)) = 1.2-2.3 s
+TOL = 0.002  # [m]: above the SPH probe's noise of a difference of two 2 s means; the VOF head at the stop
+             # is the same within 0.1 mm as with 0.5 mm (A2, 4 cm), 3 mm stops it 1.2 mm short
+T_MIN = 6.0  # [s]: past the first slow dip of the SPH level after the start from Table 1's depth
 RULE: dict[str, float] = {"window": WINDOW, "tol": TOL, "t_min": T_MIN}
 
 
