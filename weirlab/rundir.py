@@ -51,11 +51,15 @@ def claim(run: Path, force: bool, is_ours: Callable[[Path], bool], tool: str, ma
 
 
 def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` under a temporary name in the same directory, then rename it over."""
+    """Write ``text`` to ``path`` under a temporary name in the same directory, flushed to the disk, then
+    rename it over: a reader sees the old file or the new one, whole."""
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     try:
-        tmp.write_text(text)
+        with open(tmp, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
