@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from studies import sweep
 from compare._synthetic import write_foam_run, write_sph_run
-from weirlab.reference import MEASURED_HEAD, WEIR_EQUATIONS
+from studies import sweep
+from weirlab.reference import CASES, MEASURED_HEAD, WEIR_EQUATIONS, measured_head
 
 REPO = Path(__file__).resolve().parent.parent
 HM = MEASURED_HEAD[0.156]  # [m] measured head at 156 l/s
@@ -74,11 +74,17 @@ def test_cheapest_picks_the_lowest_cost_within_the_level():
     assert sweep.cheapest(pts, "err_measured", 0.0001) is None
 
 
-def test_paper_point_is_24h_on_6_cores():
-    p = sweep.paper_point("A2")
-    assert p.core_s == 518_400 and p.resolution == 0.01 and p.head == 0.559
-    assert p.err_measured == pytest.approx((0.559 - HM) / HM)
-    assert sweep.paper_point("A1").head == 0.562
+def test_paper_point_is_the_papers_run_of_each_case():
+    """Yardstick, the paper (Sect. 3.3): dx = 0.01 m, the full domain, "of the order of 24 hours on a 3.33 GHz
+    6-core processor"; its head for each case is Table 2's (weirlab.reference), scored like any run."""
+    for name, r in CASES.items():
+        p = sweep.paper_point(name)
+        assert p.core_s == 24 * 3600 * p.threads and p.threads == 6 and p.scene == "full"
+        assert p.resolution == 0.01 and p.head == r.head
+        hm = measured_head(r.Q)
+        assert p.err_measured == pytest.approx((r.head - hm) / hm)
+        assert p.err_rehbock == pytest.approx((r.head - WEIR_EQUATIONS[0].head(r.Q)) / WEIR_EQUATIONS[0].head(r.Q))
+    assert sweep.cheapest([sweep.paper_point("A2")], "err_measured", 0.02) is not None
 
 
 def test_ladder_runs_coarse_first_and_every_series():
