@@ -180,7 +180,7 @@ def _common(p: argparse.ArgumentParser, steady: bool = True) -> None:
 
 
 # what an SPH run directory holds: the front end's scene.json, the core's outputs and their temporary
-# names, its checkpoint, and compare sweep's marker
+# names, its checkpoint, and the sweep's marker (studies.sweep)
 RUN_FILES = frozenset({"scene.json", "summary.json", "probes.csv", "series.pvd", "log.txt", "sweep_rung.json"})
 _RUN_EXTRA = re.compile(r"(checkpoint[A-Za-z0-9_.-]*|(scene|summary|series|probes|sweep_rung)\.[a-z]+\.tmp)")
 _SNAPSHOT = re.compile(r"particles_\d+\.vtp(\.tmp)?")

@@ -15,13 +15,16 @@ import time
 from pathlib import Path
 
 import pytest
+from foamlib import FoamFile
 
 from compare._synthetic import write_sph_run
 from compare.cli import main as compare_main
 from foam_cases import case as FC
+from foam_cases import post as FP
 from sph import scene as S
 from sph.__main__ import is_sph_run
 from sph.__main__ import main as sph_main
+from studies.sweep import main as sweep_main
 
 REPO = Path(__file__).resolve().parent.parent
 DAMBREAK = REPO / "sph" / "scenes" / "dambreak.toml"
@@ -349,7 +352,7 @@ def test_foam_resume_keeps_the_parameters_and_the_logs(tmp_path):
         FC.prepare_resume(run, FC.Parameters(Q=0.111))
     FC.prepare_resume(run, FC.Parameters(endTime=40.0))
     assert (run / "log.interFoam.1").read_text() == "first part" and not (run / "log.interFoam").exists()
-    assert "stopAt          endTime;" in cd.read_text()
+    assert FoamFile(cd)["stopAt"] == "endTime"
     assert "endTime       40;" in (run / "system" / "parameters").read_text()
 
 
@@ -357,10 +360,10 @@ def test_a_killed_interfoam_is_reported_as_killed_not_as_a_numerical_failure(tmp
     run = FC.prepare(tmp_path / "f", FC.Parameters())
     (run / "log.interFoam").write_text("Time = 0.5\nCourant Number mean: 0.1 max: 0.8\n")
     (run / "log.Allrun").write_text("Running interFoam\ninterFoam failed (exit status 137): see log.interFoam\n")
-    f = FC._failure(run, {}, None, 0.01)
+    f = FP._failure(run, {}, None, 0.01)
     assert f["kind"] == "killed" and f["signal"] == "SIGKILL" and "maxCo" not in f["hint"]
     (run / "log.Allrun").write_text("Running interFoam\ninterFoam failed (exit status 1): see log.interFoam\n")
-    assert FC._failure(run, {}, None, 0.01)["kind"] == "solver_error"
+    assert FP._failure(run, {}, None, 0.01)["kind"] == "solver_error"
 
 
 @needs_core
@@ -395,7 +398,7 @@ def test_the_sweep_page_never_goes_into_a_run_directory(sph_run, tmp_path, capsy
     foreign.mkdir()
     (foreign / "notes.txt").write_text("mine")
     for out in (sph_run, sph_run / "snapshots", foreign):
-        assert compare_main(["sweep", "--runs", str(sph_run), "-o", str(out)]) == 2
+        assert sweep_main(["--runs", str(sph_run), "-o", str(out)]) == 2
         assert "-o" in capsys.readouterr().err
     assert (foreign / "notes.txt").read_text() == "mine" and (sph_run / "summary.json").is_file()
 
@@ -404,7 +407,7 @@ def test_a_crash_of_interfoam_itself_is_not_reported_as_killed(tmp_path):
     run = FC.prepare(tmp_path / "f", FC.Parameters())
     (run / "log.interFoam").write_text("Time = 0.5\n#0  Foam::error::printStack\nFloating point exception\n")
     (run / "log.Allrun").write_text("interFoam failed (exit status 136): see log.interFoam\n")  # SIGFPE
-    f = FC._failure(run, {}, None, 0.01)
+    f = FP._failure(run, {}, None, 0.01)
     assert f["kind"] == "solver_error" and "maxCo" in f["hint"]
 
 
