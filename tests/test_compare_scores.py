@@ -8,8 +8,8 @@ import pytest
 from compare._synthetic import write_foam_run, write_sph_run
 from compare.analysis import analyse
 from compare.readers import read_run
-from weirlab.reference import WEIR_EQUATIONS, lower_nappe, lower_nappe_apex, upper_nappe
 from compare.scores import apex, nappe_score, profile_distance, score_run
+from weirlab.reference import WEIR_EQUATIONS, lower_nappe, lower_nappe_apex, upper_nappe
 
 H = 0.5  # synthetic head [m]
 

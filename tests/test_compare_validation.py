@@ -8,8 +8,8 @@ import json
 import pytest
 
 from compare._synthetic import write_sph_run
-from weirlab.reference import WEIR_EQUATIONS
 from compare.validation import band, band_error, main_validation, read_row
+from weirlab.reference import WEIR_EQUATIONS
 
 
 def test_band_is_the_spread_of_the_weir_equations_at_the_given_height():

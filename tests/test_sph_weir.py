@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from weirlab.readers import read_probes
 from weirlab.reference import WEIR_EQUATIONS
 from weirlab.settle import settle
-from sph.__main__ import read_probes
 
 REPO = Path(__file__).resolve().parent.parent
 SCENE = REPO / "sph" / "scenes" / "weir.toml"

@@ -133,7 +133,7 @@ def test_inflow_flux_and_outflow(tmp_path):
     q, dx = inl["q"], res["numerics"]["dx"]
     assert q == pytest.approx(0.01 / 0.2)
     assert inl["p1"][1] - inl["p0"][1] == pytest.approx(2 * dx)  # rounded to whole spacings
-    from sph.__main__ import read_probes
+    from weirlab.readers import read_probes
 
     p = read_probes(run / "probes.csv")
     t, ninj = np.array(p["t"]), np.array(p["n_injected"])
