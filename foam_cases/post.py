@@ -4,7 +4,7 @@ summary (RUN/head.csv and RUN/summary.json).
 OpenFOAM v1912 writes the gauge column as `sets` .xy files, the fluxes and the water volume as
 surfaceFieldValue / volFieldValue .dat tables and the health record as fieldMinMax.dat (`location true`:
 parenthesised cell centres). They are read here with numpy and a regular expression (foamlib's table
-readers need pandas, and do not read the parenthesised columns); the solver log through weirlab.readers.
+readers are its optional part, which needs pandas); the solver log through weirlab.readers.
 """
 from __future__ import annotations
 

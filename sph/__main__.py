@@ -37,7 +37,7 @@ from .scene import REPO, SceneError
 CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))  # the C core (make build/sph); SPH_CORE overrides
 SCENES = Path(__file__).resolve().parent / "scenes"
 WEIR_SCENE = SCENES / "weir.toml"
-WARM_T_MIN = 2.0  # [s] the steady rule's t_min after a warm start (the VOF's: its level starts near the head too)
+WARM_T_MIN = 2.0  # [s] the steady rule's t_min after a warm start (weirlab.settle.RULE otherwise): no filling to wait for
 BENCH_SCENE = SCENES / "bench_dambreak.toml"
 
 
