@@ -12,6 +12,7 @@ THREADS  ?= 2         # OpenMP threads for the SPH core
 T_END    ?=           # simulated time [s]; empty: the scene's default
 RUN      ?=           # run directory; empty: runs/<solver>/<case>-<resolution>
 OUT      ?= reports/default   # report directory
+JOBS     ?= 1         # make rating: runs at a time (Dask workers, one single-threaded run each)
 
 PY      := .venv/bin/python
 CC      ?= gcc
@@ -29,11 +30,11 @@ ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=86 UBSAN_OPTIO
   OMP_NUM_THREADS=1
 
 .DEFAULT_GOAL := help
-.PHONY: help setup build test test-c test-py test-slow test-asan test-asan-c fuzz fuzz-core lock run-sph run-foam report sweep bench validation weir-runs clean
+.PHONY: help setup build test test-c test-py test-slow test-asan test-asan-c fuzz fuzz-core lock run-sph run-foam report sweep bench validation weir-runs rating clean
 
 help:  ## list the targets
 	@awk 'BEGIN{FS=":.*## "} /^[a-z][a-z-]*:.*## /{printf "  make %-10s %s\n", $$1, $$2}' $(MAKEFILE_LIST)
-	@echo "Variables: CASE Q[m^3/s] Z[m] DX[m] DOMAIN START CELL[m] NP THREADS T_END[s] RUN OUT (see the top of Makefile)"
+	@echo "Variables: CASE Q[m^3/s] Z[m] DX[m] DOMAIN START CELL[m] NP THREADS T_END[s] RUN OUT JOBS (see the top of Makefile)"
 
 .venv/.installed: pyproject.toml requirements.lock scripts/setup.sh
 	scripts/setup.sh
@@ -117,6 +118,9 @@ weir-runs: build/sph .venv/.installed  ## SPH weir runs for the validation page:
 
 validation: .venv/.installed  ## docs/validation.md: every head of the runs in runs/, against the weir equations at the run's P
 	$(PY) -m compare validation
+
+rating: build/sph .venv/.installed  ## the rating curve (56-200 l/s, SPH + VOF, runs reused when found) and its page in reports/rating/ (JOBS=N at a time)
+	$(PY) -m studies.rating --jobs $(JOBS) --dx $(DX) --domain $(DOMAIN) --cell $(CELL)
 
 bench: build/sph  ## SPH throughput (particle-steps/s per thread count, 2-thread speed-up); not a test
 	$(PY) -m sph bench

@@ -28,11 +28,15 @@ def _parser() -> argparse.ArgumentParser:
                    help="averaging window [s] for every run (the paper: 10 30)")
     p.add_argument("--max-frames", type=int, default=MAX_FRAMES, metavar="N",
                    help="at most N frames per run, evenly spread over the window (default: %(default)s)")
+    p.add_argument("--animate", action="store_true",
+                   help="also animation.gif (an SPH and a VOF run side by side, compare/animate.py) and "
+                        "paraview_view.py (both runs in ParaView, the same view)")
     return p
 
 
 # what a report directory holds (compare/report.py): anything else in an existing -o refuses it
-_REPORT_FILE = re.compile(r"(index\.html|report\.md|scores\.json|sweep\.md|sweep\.json|[A-Za-z0-9_.+=-]+\.png)")
+_REPORT_FILE = re.compile(r"(index\.html|report\.md|scores\.json|sweep\.md|sweep\.json|animation\.gif|paraview_view\.py"
+                          r"|[A-Za-z0-9_.+=-]+\.png)")
 # files that mark a run directory of either solver
 _RUN_MARKERS = ("summary.json", "scene.json", "series.pvd", "probes.csv", "case.foam", "head.csv",
                 "system/controlDict")
@@ -82,6 +86,10 @@ def main(argv: list[str] | None = None) -> int:
         from .validation import main_validation, main_weir_runs
 
         return (main_validation if argv[0] == "validation" else main_weir_runs)(argv[1:])
+    if argv[:1] == ["animate"]:  # `python -m compare animate RUN_SPH RUN_FOAM -o out.gif` (compare/animate.py)
+        from .animate import main as animate_main
+
+        return animate_main(argv[1:])
     if argv[:1] == ["sweep"]:  # `python -m compare sweep ...`: the speed-accuracy ladder (compare/sweep.py)
         try:
             from .sweep import main as sweep_main
@@ -99,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         analyses = [analyse(read_run(r), args.window, args.max_frames) for r in args.runs]
-        rep = write_report(analyses, args.out)
+        rep = write_report(analyses, args.out, animate=args.animate)
     except RunError as exc:
         print(f"compare: {exc}", file=sys.stderr)
         return 1

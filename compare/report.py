@@ -328,6 +328,46 @@ def _sweep_page(out: Path) -> tuple[str, str]:
     return text, html.escape(text)
 
 
+def _rating_page(out: Path) -> tuple[str, str]:
+    """(markdown, html) of the link to the rating curve (`make rating` writes reports/rating beside this
+    report), or how to make it."""
+    page = out.parent / "rating" / "index.html"
+    if page.is_file():
+        when = _dt.datetime.fromtimestamp(page.stat().st_mtime, _dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+        text = ("The rating curve (head against discharge of both solvers, 56-200 l/s, beside the weir equations "
+                f"and the measured heads; Cd against h/P): ../rating/index.html, written {when} by `make rating`.")
+        return (text.replace("../rating/index.html", "[../rating/index.html](../rating/index.html)"),
+                html.escape(text).replace("../rating/index.html",
+                                          '<a href="../rating/index.html">../rating/index.html</a>'))
+    text = "No rating curve beside this report yet: `make rating` writes it to ../rating/."
+    return text, html.escape(text)
+
+
+def _animation(analyses: list[Analysis], tmp: Path) -> tuple[str, str] | None:
+    """animation.gif and paraview_view.py of the first SPH / VOF pair (the same discharge if there is one) into
+    tmp; (markdown, html) of the section, or None without a pair."""
+    from .animate import animate  # noqa: PLC0415
+    from .paraview_view import write_view  # noqa: PLC0415
+
+    sph = [a for a in analyses if a.run.solver == "sph"]
+    vof = [a for a in analyses if a.run.solver == "openfoam"]
+    pair = next(((s, v) for s in sph for v in vof if s.run.Q and v.run.Q and abs(s.run.Q - v.run.Q) < 1e-9),
+                (sph[0], vof[0]) if sph and vof else None)
+    if pair is None:
+        return None
+    s, v = pair
+    gif = animate(s.run.path, v.run.path, tmp / "animation.gif")
+    write_view(s.run.path, v.run.path, tmp / "paraview_view.py")
+    cap = (f"{s.run.label} (particles by pressure) beside {v.run.label} (alpha.water >= 0.5) over the runs, "
+           "Eqs. 1-2 in red at each run's own head.")
+    pv = ("paraview_view.py opens both runs in ParaView with the same view: `paraview --script=paraview_view.py`, "
+          "or `pvpython --force-offscreen-rendering paraview_view.py --screenshot view.png`.")
+    b64 = base64.b64encode(gif.read_bytes()).decode("ascii")
+    return (f"![{cap}](animation.gif)\n\n*{cap}*\n\n{pv}",
+            f'<figure><img src="data:image/gif;base64,{b64}" alt="{html.escape(cap)}">'
+            f"<figcaption>{html.escape(cap)}</figcaption></figure><p>{html.escape(pv)}</p>")
+
+
 def _md_table(header: list[str], rows: list[list[str]]) -> str:
     esc = [[c.replace("|", "\\|") for c in r] for r in rows]
     return "\n".join(["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
@@ -348,8 +388,9 @@ _INTRO = ("Free surfaces: OpenFOAM, the alpha.water = 0.5 iso-line of the mid-pl
           "paper's Figs. 6-7); Eq. 1 (cubic) is the upper nappe, Eq. 2 (quartic) the lower.")
 
 
-def write_report(analyses: list[Analysis], out: str | Path) -> Report:
-    """Write index.html, report.md, the PNG figures and scores.json into `out` (replaced as a whole)."""
+def write_report(analyses: list[Analysis], out: str | Path, animate: bool = False) -> Report:
+    """Write index.html, report.md, the PNG figures and scores.json into `out` (replaced as a whole); with
+    `animate`, also animation.gif and paraview_view.py of an SPH / VOF pair (compare/animate.py)."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     scores = [score_run(a) for a in analyses]
@@ -390,6 +431,11 @@ def write_report(analyses: list[Analysis], out: str | Path) -> Report:
             md += [f"## {title}", "", _md_table(hdr, rows), ""]
         sweep = _sweep_page(out)
         md += ["## Speed and accuracy", "", sweep[0], ""]
+        rating = _rating_page(out)
+        md += ["## Rating curve", "", rating[0], ""]
+        anim = _animation(analyses, tmp) if animate else None
+        if anim:
+            md += ["## Animation", "", anim[0], ""]
         md += ["## Figures", ""]
         for f in figs:
             md += [f"![{f.caption}]({f.name})", "", f"*{f.caption}*", ""]
@@ -399,6 +445,9 @@ def write_report(analyses: list[Analysis], out: str | Path) -> Report:
         for title, hdr, rows in tables:
             body += [f"<h2>{html.escape(title)}</h2>", _html_table(hdr, rows)]
         body += ["<h2>Speed and accuracy</h2>", f"<p>{sweep[1]}</p>"]
+        body += ["<h2>Rating curve</h2>", f"<p>{rating[1]}</p>"]
+        if anim:
+            body += ["<h2>Animation</h2>", anim[1]]
         body.append("<h2>Figures</h2>")
         for f in figs:
             b64 = base64.b64encode((tmp / f.name).read_bytes()).decode("ascii")

@@ -97,7 +97,10 @@ class _Stop:
         return self.signum is not None or bool(self.extra and self.extra())
 
 
-def _pdeathsig() -> None:  # runs in the child between fork and exec
+def _child_setup() -> None:  # runs in the child between fork and exec
+    # SIGINT as the solver expects it (a Dask worker process ignores it: see _run_dask), and SIGTERM when the
+    # worker running it dies
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
     try:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
     except OSError:
@@ -131,7 +134,7 @@ def execute(job: Job, stop: Callable[[], bool] = lambda: False) -> JobResult:
         log.write("$ " + " ".join(argv) + "\n")
         log.flush()
         proc = subprocess.Popen(argv, cwd=job.cwd, env=env, stdout=log, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, start_new_session=True, preexec_fn=_pdeathsig)
+                                stdin=subprocess.DEVNULL, start_new_session=True, preexec_fn=_child_setup)
         t_stop = None
         sent = 0
         try:
@@ -288,14 +291,20 @@ def _run_dask(jobs: list[Job], todo: list[int], workers: int, cluster: str, opti
     from distributed import Client, Event, LocalCluster  # noqa: PLC0415
 
     threads = max(jobs[i].threads for i in todo)
-    if cluster == "local":
-        opts = dict(n_workers=min(workers, len(todo)), threads_per_worker=1, processes=True,
-                    dashboard_address=None)
-        opts.update(options)
-        cl = LocalCluster(**opts)
-    else:
-        cl = slurm_cluster(threads=threads, **options)
-        cl.scale(jobs=workers)
+    # the worker processes are started with SIGINT ignored (inherited through exec): Ctrl-C at a terminal goes
+    # to the whole foreground process group, and it is this process that stops the jobs, through the Event
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        if cluster == "local":
+            opts = dict(n_workers=min(workers, len(todo)), threads_per_worker=1, processes=True,
+                        dashboard_address=None)
+            opts.update(options)
+            cl = LocalCluster(**opts)
+        else:
+            cl = slurm_cluster(threads=threads, **options)
+            cl.scale(jobs=workers)
+    finally:
+        signal.signal(signal.SIGINT, old)
     event_name = f"weirlab-stop-{uuid.uuid4().hex}"
     try:
         with Client(cl) as client:
@@ -303,11 +312,15 @@ def _run_dask(jobs: list[Job], todo: list[int], workers: int, cluster: str, opti
             futs = {client.submit(_remote, jobs[i], event_name, key=f"job-{i}-{uuid.uuid4().hex[:8]}",
                                   pure=False, retries=0): i for i in todo}
             pending = set(futs)
-            stopping = False
+            stopping = None
             while pending:
-                if stop() and not stopping:
-                    stopping = True  # running jobs stop, jobs not started return at once (execute)
+                if stop() and stopping is None:
+                    stopping = time.monotonic()  # running jobs stop, jobs not started return at once (execute)
                     ev.set()
+                if stopping is not None and time.monotonic() - stopping > 2 * GRACE_S + 30:
+                    for f in pending:  # a worker that does not answer: closing it stops its solver (PDEATHSIG)
+                        done(futs[f], JobResult(jobs[futs[f]], "interrupted", None, "its worker did not answer"))
+                    break
                 for f in [f for f in pending if f.done()]:
                     pending.discard(f)
                     done(futs[f], _future_result(f, jobs[futs[f]], stop))
