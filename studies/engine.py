@@ -13,8 +13,9 @@ directory (``python -m sph weir ... -o RUN``, ``python -m foam_cases ... -o RUN`
 
 Guarantees (tests/test_engine.py):
 - A job whose run directory holds a finished run (summary.json status steady / completed / ok) is reused, not
-  rerun. A run directory holding an unfinished run (interrupted, failed) is rerun with ``Job.force`` appended
-  (the solvers' ``--force`` replaces only their own earlier run).
+  rerun. One holding an interrupted run is continued with ``Job.resume`` where the job has one (the solvers'
+  ``--resume RUN``), else rerun, as is any other unfinished run, with ``Job.force`` appended (the solvers'
+  ``--force`` replaces only their own earlier run).
 - A failed job (non-zero exit status) is reported (its summary.json ``failure.what`` or the last line of its
   log) and does not stop the others.
 - SIGINT (Ctrl-C), SIGTERM and SIGHUP stop the study: every running solver gets SIGINT (its front end stops
@@ -59,6 +60,7 @@ class Job:
     cwd: Path | None = None
     log: Path | None = None
     force: tuple[str, ...] = ("--force",)  # appended when run_dir holds an unfinished run of the solver
+    resume: tuple[str, ...] | None = None  # the command instead, when run_dir holds an interrupted run
 
     @property
     def log_path(self) -> Path:
@@ -125,7 +127,9 @@ def execute(job: Job, stop: Callable[[], bool] = lambda: False) -> JobResult:
     if stop():
         return JobResult(job, "interrupted", None, "not started: the study was stopped")
     argv = list(job.argv)
-    if job.run_dir.exists() and any(job.run_dir.iterdir()):
+    if job.resume and job.summary().get("status") == "interrupted":
+        argv = list(job.resume)
+    elif job.run_dir.exists() and any(job.run_dir.iterdir()):
         argv += list(job.force)
     env = dict(os.environ, OMP_NUM_THREADS=str(job.threads))
     job.log_path.parent.mkdir(parents=True, exist_ok=True)
@@ -224,7 +228,8 @@ def slurm_cluster(threads: int = 1, **options):
     Constructing it submits nothing; ``scale(jobs=N)`` does."""
     from dask_jobqueue import SLURMCluster  # noqa: PLC0415
 
-    opts = dict(cores=threads, processes=1, memory="4GB", walltime="02:00:00")
+    opts = dict(cores=threads, processes=1, memory="4GB", walltime="02:00:00",
+                scheduler_options={"dashboard_address": ":0"})
     opts.update(options)
     # a worker runs one job at a time whatever its cores: the job itself uses them (OMP_NUM_THREADS)
     opts.setdefault("worker_extra_args", [])
@@ -297,7 +302,7 @@ def _run_dask(jobs: list[Job], todo: list[int], workers: int, cluster: str, opti
     try:
         if cluster == "local":
             opts = dict(n_workers=min(workers, len(todo)), threads_per_worker=1, processes=True,
-                        dashboard_address=None)
+                        dashboard_address=":0")  # any free port: several studies may run at once
             opts.update(options)
             cl = LocalCluster(**opts)
         else:

@@ -193,10 +193,12 @@ def plan(Qs: list[float], solvers: list[str], dx: float, domain: str, cell: floa
                 wanted, match = sph_wanted(Q, dx, domain), sph_matches
                 name, sub, res = sph_name(Q, dx, domain), "sph", dx
                 argv = [py, "-m", "sph", "weir", *sph_args(Q, dx, domain), "--threads", str(threads), "--quiet"]
+                threads_job = threads
             else:
                 wanted, match = foam_wanted(Q, cell), foam_matches
                 name, sub, res = foam_name(Q, cell), "foam", cell
                 argv = [py, "-m", "foam_cases", *foam_args(Q, cell), "--quiet"]
+                threads_job = 1
             hit = next((c for c in cands if finished(c) and match(c, wanted)), None)
             if hit is not None:
                 out.append(Planned(solver, Q, res, hit, True))
@@ -208,7 +210,7 @@ def plan(Qs: list[float], solvers: list[str], dx: float, domain: str, cell: floa
                     raise UsageError(f"{new_runs / sub / name} and {target} hold finished runs of other "
                                      "parameters; give another --new-runs")
             job = Job(f"{solver} Q={Q * 1000:g} l/s", tuple(argv + ["-o", str(target)]), target,
-                      threads=threads if solver == "sph" else 1, cwd=REPO)
+                      threads=threads_job, cwd=REPO, resume=tuple(argv + ["--resume", str(target)]))
             out.append(Planned(solver, Q, res, target, False, job))
     return out
 

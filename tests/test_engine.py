@@ -29,7 +29,14 @@ FAKE = textwrap.dedent('''
     ap.add_argument("--sleep", type=float, default=0.0)
     ap.add_argument("--fail", action="store_true")
     ap.add_argument("--force", action="store_true")
+    ap.add_argument("--resume", type=Path)
     a = ap.parse_args()
+    if a.resume:
+        if json.loads((a.resume / "summary.json").read_text())["status"] != "interrupted":
+            sys.exit(2)
+        (a.resume / "resumed").write_text("1")
+        (a.resume / "summary.json").write_text(json.dumps({"status": "completed"}))
+        sys.exit(0)
     if a.o.exists() and any(a.o.iterdir()) and not a.force:
         print(f"fake: {a.o}: exists", file=sys.stderr); sys.exit(2)
     a.o.mkdir(parents=True, exist_ok=True)
@@ -117,6 +124,21 @@ def test_an_unfinished_run_is_rerun_with_force(fake: Path, tmp_path: Path):
     (r,) = run_jobs([j])
     assert r.status == "done", r.message
     assert json.loads((j.run_dir / "summary.json").read_text())["status"] == "completed"
+
+
+def test_an_interrupted_run_is_resumed_when_the_job_says_how(fake: Path, tmp_path: Path):
+    """Yardstick: the fake solver's --resume leaves the marker 'resumed' and keeps what the run had written."""
+    (j,) = _jobs(fake, tmp_path, ns=(60,))
+    j = Job(j.name, j.argv, j.run_dir, resume=(sys.executable, str(fake), "--resume", str(j.run_dir)))
+    j.run_dir.mkdir()
+    (j.run_dir / "summary.json").write_text(json.dumps({"status": "interrupted"}))
+    (j.run_dir / "probes.csv").write_text("t\n0\n")
+    (r,) = run_jobs([j])
+    assert r.status == "done", r.message
+    assert (j.run_dir / "resumed").is_file() and (j.run_dir / "probes.csv").is_file()
+    (j.run_dir / "summary.json").write_text(json.dumps({"status": "failed"}))  # failed: rerun, not resumed
+    (r,) = run_jobs([j])
+    assert r.status == "done" and not (j.run_dir / "resumed").exists()
 
 
 def test_bad_jobs_are_refused_before_anything_runs(fake: Path, tmp_path: Path):
