@@ -37,7 +37,7 @@ import subprocess
 import sys
 import time
 import uuid
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterator, Literal
 
@@ -93,10 +93,9 @@ class _Stop:
     """Whether the study was told to stop (a signal in this process)."""
 
     signum: int | None = None
-    extra: Callable[[], bool] | None = field(default=None, repr=False)
 
     def __call__(self) -> bool:
-        return self.signum is not None or bool(self.extra and self.extra())
+        return self.signum is not None
 
 
 def _child_setup() -> None:  # runs in the child between fork and exec

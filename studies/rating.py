@@ -30,6 +30,7 @@ import json
 import math
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 from dataclasses import asdict, dataclass, field
@@ -443,8 +444,6 @@ commit {html.escape(meta['commit'])}; written {html.escape(meta['date'])} by <co
 
 def _commit() -> str:
     try:
-        import subprocess  # noqa: PLC0415
-
         return subprocess.run(["git", "rev-parse", "--short=10", "HEAD"], cwd=REPO, capture_output=True,
                               text=True, timeout=10).stdout.strip() or "?"
     except (OSError, subprocess.SubprocessError):
