@@ -4,8 +4,8 @@ same series.
 
 Yardstick: identity. t_settled is a sample time of the series, so it must be the same sample; the mean is
 a sum over the same samples, so it agrees to round-off (1e-12 m). The series: a recorded SPH head series
-(tests/data/sph_head_A2_dx0.04.csv, `python -m sph weir --case A2 --dx 0.04 --fixed --t-end 30`, the head
-probe's column of probes.csv) and a synthetic one (filling with a 2.4 s time constant, a 2 s seiche,
+(tests/data/sph_head_A2_dx0.04.csv: the head probe's column of the probes.csv of `python -m sph weir
+--case A2 --dx 0.04 --fixed`, to 13 s) and a synthetic one (filling with a 2.4 s time constant, a 2 s seiche,
 correlated noise, dry samples), each under the weir runs' rule (weirlab.settle.RULE) and under others.
 """
 from __future__ import annotations
@@ -34,7 +34,8 @@ def driver(tmp_path_factory) -> Path:
 
 
 def _recorded() -> tuple[np.ndarray, np.ndarray]:
-    d = np.loadtxt(RECORDED, delimiter=",", comments="#", skiprows=1)
+    rows = [ln.split(",") for ln in RECORDED.read_text().splitlines() if ln and not ln.startswith(("#", "t,"))]
+    d = np.array(rows, dtype=float)
     return d[:, 0], d[:, 1]
 
 
