@@ -29,6 +29,7 @@ from pathlib import Path
 
 from . import scene as _scene
 from .scene import REPO, SceneError
+from .weir import resolve_case
 
 CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))  # the C core (make build/sph); SPH_CORE overrides
 SCENES = Path(__file__).resolve().parent / "scenes"
@@ -459,8 +460,6 @@ def _weir(a: argparse.Namespace) -> int:
     if "weir" not in sc:
         raise SceneError(a.scene, "weir", "missing table [weir]: not a weir scene")
     w = sc["weir"]
-    from .weir import resolve_case  # noqa: PLC0415
-
     Q, z, case = resolve_case(w, a.scene)
     c = w.get("cases", {}).get(case, {})
     is_case = bool(case) and abs(c.get("Q", -1) - Q) < 1e-12 and abs(c.get("z", -1) - z) < 1e-12

@@ -1,8 +1,11 @@
 """SPH scene front end: TOML scene -> validated, resolved ``scene.json`` (the contract is sph/SCENE.md).
 
-One schema table (:data:`SCHEMA`) drives validation, defaults and the ``--help-keys`` documentation.
-A bad scene raises :class:`SceneError`, whose text is the one line ``FILE: KEY: what is wrong (got VALUE)``;
-the CLI prints it and exits with status 2 before anything is created.
+One schema table, ``sph/scene_keys.toml`` (read through :mod:`sph.schema`; the C core checks scene.json
+against the same table), drives validation, defaults and the ``--help-keys`` documentation. A scene kind
+that builds its own geometry (the weir, sph/weir.py) adds its section's rows and its resolution with
+:func:`register`; this module knows none of them. A bad scene raises :class:`SceneError`, whose text is the
+one line ``FILE: KEY: what is wrong (got VALUE)``; the CLI prints it and exits with status 2 before anything
+is created.
 
 Public API::
 
@@ -21,52 +24,57 @@ import stat
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
-FORMAT = "weirlab-sph-scene/1"
-MAX_PROBES = 16  # the core's limit (SPH_MAX_PROBES)
-MAX_NAME = 63  # longest name the core keeps (SPH_MAX_NAME - 1)
+from . import schema as _schema
+from .schema import Key
+
+_ROWS, _TABLES = _schema.read_keys(_schema.SCENE_KEYS)
+FORMAT: str = _TABLES["format"]
+CORE_LIMITS = _schema.core_limits()  # the SPH_MAX_* constants of sph/sph.h
+MAX_PROBES = int(CORE_LIMITS["SPH_MAX_PROBES"])  # probes.csv columns of probes
+MAX_NAME = int(CORE_LIMITS["SPH_MAX_NAME"]) - 1  # longest name the core keeps
+COORD_MAX = CORE_LIMITS["SPH_MAX_COORD"]  # [m] |coordinate| limit of every point, level and station
+MAX_PROBE_ROWS = CORE_LIMITS["SPH_MAX_PROBE_ROWS"]  # t_end / probe_interval: rows of probes.csv
+MAX_SNAPSHOTS = CORE_LIMITS["SPH_MAX_SNAPSHOTS"]  # t_end / snapshot_interval: files in snapshots/
+LIMIT_PARTICLES = CORE_LIMITS["SPH_MAX_PARTICLES"]
+LIMIT_CELLS = CORE_LIMITS["SPH_MAX_CELLS"]
+LIMIT_VERTICES = CORE_LIMITS["SPH_MAX_VERTICES"]  # fluid polygon and wall polyline vertices in all
+LIMIT_SETUP_WORK = CORE_LIMITS["SPH_MAX_SETUP_WORK"]  # point-in-polygon tests of the set-up
+LIMIT_STEPS = CORE_LIMITS["SPH_MAX_STEPS"]
+MAX_INLETS = int(CORE_LIMITS["SPH_MAX_INLETS"])
+MAX_OUTLETS = int(CORE_LIMITS["SPH_MAX_OUTLETS"])
 MAX_SCENE_BYTES = 16 * 2**20  # a scene file is text of a few kB: refuse anything larger than 16 MiB
-MAX_VERTICES = 100_000  # per wall polyline or fluid polygon (the crossing check: about a second)
-COORD_MAX = 1.0e5  # [m] |coordinate| limit of every point, level and station
-MAX_PROBE_ROWS = 100_000_000  # t_end / probe_interval: rows of probes.csv (the core's limit)
-MAX_SNAPSHOTS = 1_000_000  # t_end / snapshot_interval: files in snapshots/ (the core's limit)
+MAX_VERTICES = 100_000  # per wall polyline or fluid polygon (the front end's crossing check: about a second)
 NAME_RE = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+=-]*")  # run, region, wall, inlet, outlet and probe names
 REPO = Path(__file__).resolve().parent.parent  # repository root: relative geometry paths start here
 
-# Scheme names the C core implements (sph/SCENE.md); the scene may use only these.
-KERNELS = ("cubic_spline", "wendland_c2")
-VISCOSITIES = ("artificial", "laminar")
-BOUNDARIES = ("repulsive", "dynamic")
-DENSITIES = ("continuity", "delta")
-INTEGRATORS = ("rk2", "symplectic")
-SMOOTHING_LENGTHS = ("constant",)
+SCHEMA: tuple[Key, ...] = tuple(k for k in _ROWS if k.side != "json")  # the keys of a generic scene file
+JSON_KEYS: tuple[Key, ...] = tuple(k for k in _ROWS if k.side != "toml")  # the keys of scene.json, in order
+# Presets: named sets of the rows whose need is "preset"; a key given in the scene overrides its preset value.
+PRESETS: dict[str, dict[str, Any]] = {n: {k: v for k, v in p.items() if k != "doc"}
+                                      for n, p in _TABLES["preset"].items()}
+PRESET_DOCS: dict[str, str] = {n: p.get("doc", "") for n, p in _TABLES["preset"].items()}
+_SCHEME_KEYS = tuple(k.key.split(".", 1)[1] for k in SCHEMA if k.need == "preset")
+for _n, _p in PRESETS.items():  # a preset sets exactly the preset rows, to allowed values
+    if set(_p) != set(_SCHEME_KEYS):
+        raise _schema.SchemaError(f"{_schema.SCENE_KEYS}: preset.{_n}: must set exactly " + ", ".join(_SCHEME_KEYS))
+    for _k, _v in _p.items():
+        _row = next(k for k in SCHEMA if k.key == f"numerics.{_k}")
+        if _row.allowed and _v not in _row.allowed:
+            raise _schema.SchemaError(f"{_schema.SCENE_KEYS}: preset.{_n}.{_k}: {_v!r} is not one of "
+                                      + ", ".join(_row.allowed))
 
-# Presets: named sets of scheme choices; a key given in the scene overrides its preset value.
-PRESETS: dict[str, dict[str, Any]] = {
-    # the paper (Sect. 3.2): cubic B-spline (Eq. 12), artificial viscosity (Eqs. 13-14), repulsive fixed
-    # particles (Monaghan 1994), continuity density (Eq. 9), explicit Runge-Kutta.
-    "paper": {"kernel": "cubic_spline", "viscosity": "artificial", "alpha": 0.1, "beta": 0.0,
-              "boundary": "repulsive", "density": "continuity", "integrator": "rk2", "wall_contact": 0.0},
-    # what the paper's conclusion asks for: Wendland C2 kernel, laminar viscosity, dynamic boundary
-    # particles (Crespo et al. 2007) held at short range by the wall-contact force, delta-SPH density
-    # diffusion (Molteni & Colagrossi 2009), and the symplectic integrator (one force evaluation per step:
-    # half the cost of RK2; the weir's head is the same within its noise, docs/validation.md).
-    "improved": {"kernel": "wendland_c2", "viscosity": "laminar", "alpha": 0.0, "beta": 0.0,
-                 "boundary": "dynamic", "density": "delta", "integrator": "symplectic", "wall_contact": 0.25},
-}
-
-_REQUIRED = object()  # schema default: the key must be given
-_AUTO = object()      # schema default: computed during resolution
+_NOTHING = object()  # SceneError: no value to show
 
 
 class SceneError(Exception):
     """A bad scene: one message ``FILE: KEY: what is wrong (got VALUE)``."""
 
-    def __init__(self, file: str | os.PathLike, key: str, what: str, got: Any = _REQUIRED):
+    def __init__(self, file: str | os.PathLike, key: str, what: str, got: Any = _NOTHING):
         self.file, self.key, self.what, self.got = str(file), key, what, got
         text = f"{self.file}: {key}: {what}"
-        if got is not _REQUIRED:
+        if got is not _NOTHING:
             text += f" (got {_show(got)})"
         super().__init__(text)
 
@@ -115,189 +123,62 @@ def _show(v: Any, limit: int = 120) -> str:
     return s if len(s) <= limit else s[:limit - 3] + "..."
 
 
+
+
 @dataclass(frozen=True)
-class Key:
-    """One schema row. ``key`` is a dotted path; ``[]`` marks the members of an array of tables and ``*``
-    any name (``weir.cases.*.Q``)."""
+class Section:
+    """A scene kind that builds its own geometry (sph/weir.py): its top-level table ``name`` and that table's
+    rows (``rows``, keys under ``name``), the cross-key checks of a validated scene that has the table
+    (``check(path, scene)``), and its resolution (``build(scene, path)`` -> an object with ``fluid``,
+    ``walls``, ``inlets``, ``outlets``, ``probes``, ``domain`` in scene.json's form and ``c0``, ``c0_vmax``
+    [m/s], 0 for the generic rule). ``user_keys`` maps a generic key of scene.json (``fluid[].polygon``,
+    ``inlets[].free_surface``, ``domain``) to the section key a message about it names."""
 
-    key: str
-    type: str  # float int bool str vec2 box polygon polyline table tables pairs
-    unit: str
-    default: Any
-    doc: str
-    allowed: tuple[str, ...] | None = None
-    lo: float | None = None  # inclusive lower bound unless lo_open
-    hi: float | None = None
-    lo_open: bool = False
-
-    def default_text(self) -> str:
-        if self.default is _REQUIRED:
-            return "required"
-        if self.default is _AUTO:
-            return "auto"
-        if self.default is _P:
-            return "preset"
-        if self.default is None:
-            return "-"
-        return _show(self.default)
-
-    def range_text(self) -> str:
-        if self.allowed:
-            return " | ".join(self.allowed)
-        if self.lo is None and self.hi is None:
-            return ""
-        lo = "" if self.lo is None else (f"> {self.lo:g}" if self.lo_open else f">= {self.lo:g}")
-        hi = "" if self.hi is None else f"<= {self.hi:g}"
-        return ", ".join(s for s in (lo, hi) if s)
+    name: str
+    rows: tuple[Key, ...]
+    check: Callable[[Path, dict], None]
+    build: Callable[[dict, Path], Any]
+    user_keys: dict[str, str]
 
 
-_P = "from the preset"
-SCHEMA: tuple[Key, ...] = (
-    Key("name", "str", "", _AUTO, "run name (default: the scene file's stem)"),
-    Key("description", "str", "", None, "free text, copied nowhere"),
-    Key("domain", "box", "m", _AUTO,
-        "[xmin, ymin, xmax, ymax]: fluid particles leaving it are removed and counted as lost "
-        "(default: the bounding box of the geometry plus 4 smoothing lengths)"),
-    Key("physics", "table", "", {}, "physical constants"),
-    Key("physics.rho0", "float", "kg/m^3", 1000.0, "reference density (Eq. 7)", lo=1e-3, hi=1e6),
-    Key("physics.gravity", "vec2", "m/s^2", [0.0, -9.81], "body force per unit mass", lo=-1e4, hi=1e4),
-    Key("physics.gamma", "float", "-", 7.0, "Tait exponent (Eq. 7)", lo=1.0, hi=20.0),
-    Key("physics.c0", "float", "m/s", 0.0,
-        "speed of sound (Eq. 8); 0 = automatic: 10 max(c0_vmax, sqrt(2 g H)), H the deepest fluid column",
-        lo=0.0, hi=1.0e5),
-    Key("physics.c0_vmax", "float", "m/s", 0.0, "expected max |v| for the automatic c0; 0 = sqrt(2 g H)",
-        lo=0.0, hi=1e4),
-    Key("physics.nu", "float", "m^2/s", 1.0e-6, "kinematic viscosity (laminar viscosity only)", lo=0.0, hi=1e3),
-    Key("numerics", "table", "", _REQUIRED, "discretisation and scheme choices"),
-    Key("numerics.preset", "str", "", "paper", "named set of the scheme choices below",
-        allowed=tuple(PRESETS)),
-    Key("numerics.dx", "float", "m", _REQUIRED, "initial particle spacing", lo=1e-5, hi=10.0),
-    Key("numerics.h_over_dx", "float", "-", 1.3, "smoothing length / dx", lo=0.8, hi=3.0),
-    Key("numerics.cfl", "float", "-", 0.2, "Courant number of the time step (Monaghan 1992)", lo=1e-3,
-        hi=1.0),
-    Key("numerics.kernel", "str", "", _P, "smoothing kernel (cubic_spline: Eq. 12 with the 1/6 factor)",
-        allowed=KERNELS),
-    Key("numerics.viscosity", "str", "", _P, "artificial (Eqs. 13-14) or laminar (Morris et al. 1997)",
-        allowed=VISCOSITIES),
-    Key("numerics.alpha", "float", "-", _P, "artificial-viscosity alpha (Eq. 13)", lo=0.0, hi=10.0),
-    Key("numerics.beta", "float", "-", _P, "artificial-viscosity beta (Eq. 13)", lo=0.0, hi=10.0),
-    Key("numerics.boundary", "str", "", _P,
-        "fixed boundary particles: repulsive (Monaghan 1994 Lennard-Jones) or dynamic (Crespo et al. 2007)",
-        allowed=BOUNDARIES),
-    Key("numerics.density", "str", "", _P, "continuity (Eq. 9) or delta (delta-SPH diffusion)",
-        allowed=DENSITIES),
-    Key("numerics.delta", "float", "-", 0.1, "delta-SPH coefficient", lo=0.0, hi=1.0),
-    Key("numerics.wall_contact", "float", "-", _P,
-        "range of the short-range contact force of the wall polylines, in dx (0: off; sph/README.md)",
-        lo=0.0, hi=0.5),
-    Key("numerics.integrator", "str", "", _P, "time integrator", allowed=INTEGRATORS),
-    Key("numerics.smoothing_length", "str", "", "constant", "smoothing length in space and time",
-        allowed=SMOOTHING_LENGTHS),
-    Key("checks", "table", "", {}, "health checks of the running core (sph/SCENE.md \"Health checks\")"),
-    Key("checks.energy_gain", "float", "-", 0.01,
-        "stop a closed scene (no inlet, no outlet) whose total energy rises above its running minimum by this "
-        "fraction of its initial energy (an unstable time step)", lo=1e-6, hi=1e3),
-    Key("checks.mach", "float", "-", 1.0, "stop when a fluid particle moves faster than this times c0",
-        lo=1e-3, hi=1e3),
-    Key("checks.density_error", "float", "-", 0.2, "warn (once) when max |rho/rho0 - 1| exceeds this",
-        lo=1e-6, hi=1e3),
-    Key("run", "table", "", _REQUIRED, "run length and outputs"),
-    Key("run.t_end", "float", "s", _REQUIRED, "simulated time", lo=0, lo_open=True, hi=1e6),
-    Key("run.snapshot_interval", "float", "s", 0.1, "VTP snapshot interval", lo=1e-6, hi=1e6),
-    Key("run.probe_interval", "float", "s", 0.01, "probes.csv row interval", lo=1e-7, hi=1e6),
-    Key("run.until_steady", "bool", "", False, "stop when the steady rule (compare.settle) is met"),
-    Key("run.steady", "table", "", {}, "steady rule: means over [t-2W, t-W] and [t-W, t] differ < tol"),
-    Key("run.steady.probe", "str", "", _AUTO, "probe the rule watches (default: the first probe)"),
-    Key("run.steady.window", "float", "s", 2.0, "window W", lo=1e-6, hi=1e6),
-    Key("run.steady.tol", "float", "m", 0.003, "tolerance", lo=1e-12, hi=1e3),
-    Key("run.steady.t_min", "float", "s", 0.0, "earliest settling time", lo=0.0, hi=1e6),
-    Key("fluid", "tables", "", [], "fluid regions (filled with a square lattice of spacing dx)"),
-    Key("fluid[].name", "str", "", _AUTO, "region name"),
-    Key("fluid[].box", "box", "m", None, "[xmin, ymin, xmax, ymax] (give box or polygon)"),
-    Key("fluid[].polygon", "polygon", "m", None, "[[x, y], ...] simple polygon (give box or polygon)"),
-    Key("fluid[].velocity", "vec2", "m/s", [0.0, 0.0], "initial velocity"),
-    Key("fluid[].free_surface", "float", "m", _AUTO,
-        "level of the hydrostatic initial density (default: top of the region)", lo=-COORD_MAX, hi=COORD_MAX),
-    Key("walls", "tables", "", [], "fixed boundaries; the fluid lies to the LEFT of the polyline direction"),
-    Key("walls[].name", "str", "", _AUTO, "wall name"),
-    Key("walls[].polyline", "polyline", "m", _REQUIRED, "[[x, y], ...] that does not cross itself"),
-    Key("inlets", "tables", "", [], "inflow segments with a prescribed velocity q / |p1 - p0|"),
-    Key("inlets[].name", "str", "", _AUTO, "inlet name"),
-    Key("inlets[].p0", "vec2", "m", _REQUIRED, "segment start"),
-    Key("inlets[].p1", "vec2", "m", _REQUIRED, "segment end"),
-    Key("inlets[].normal", "vec2", "-", _AUTO, "unit normal into the domain (default: left of p0 -> p1)"),
-    Key("inlets[].q", "float", "m^2/s", _REQUIRED, "flux per unit width", lo=0, lo_open=True, hi=1e4),
-    Key("inlets[].follow_level", "bool", "", False,
-        "a vertical inlet feeds only the water column below the level tracked beside it, at one uniform "
-        "speed q / (feeding height) (sph/SCENE.md)"),
-    Key("inlets[].free_surface", "float", "m", _AUTO,
-        "level of the hydrostatic density of injected particles (default: the higher end)", lo=-COORD_MAX,
-        hi=COORD_MAX),
-    Key("outlets", "tables", "", [], "fluid particles entering the box are removed"),
-    Key("outlets[].name", "str", "", _AUTO, "outlet name"),
-    Key("outlets[].box", "box", "m", _REQUIRED, "[xmin, ymin, xmax, ymax]"),
-    Key("probes", "tables", "", [], "free-surface elevation stations, one probes.csv column each"),
-    Key("probes[].name", "str", "", _REQUIRED, "column name (unique)"),
-    Key("probes[].x", "float", "m", _REQUIRED, "station", lo=-COORD_MAX, hi=COORD_MAX),
-    # weir scenes (sph/weir.py): the geometry comes from meshes/weir.geo through gmsh
-    Key("weir", "table", "", None, "sharp-crested weir scene built from a gmsh .geo (sph/WEIR.md)"),
-    Key("weir.geometry", "str", "", _REQUIRED, "the .geo file (relative to the repository root)"),
-    Key("weir.case", "str", "", "", "Table 1 case name from weir.cases (sets Q and z)"),
-    Key("weir.Q", "float", "m^3/s", _AUTO, "discharge over the flume width (2D: q = Q / width)",
-        lo=0, lo_open=True, hi=1e3),
-    Key("weir.z", "float", "m", _AUTO,
-        "initial water depth above the floor of the full (paper) reservoir; the initial level above the "
-        "crest is z - P (P of the full domain) and stays the same in the trimmed domain", lo=0,
-        lo_open=True, hi=1e3),
-    Key("weir.start", "str", "", "table",
-        "initial state: table = the reservoir at rest at depth z (Table 1); weir_equations = the level of the "
-        "weir equations' head for Q with the nappe of Eqs. 1-2 already flowing (a warm start, sph/WEIR.md)",
-        allowed=("table", "weir_equations")),
-    Key("weir.domain", "str", "", "trim", "full: the paper's domain; trim: the trimmed one (sph/WEIR.md)",
-        allowed=("full", "trim")),
-    Key("weir.inflow_follows_level", "bool", "", False,
-        "the inflow feeds the whole water column beside the inlet (inlets[].follow_level): one uniform approach "
-        "velocity over the depth from any start (sph/WEIR.md)"),
-    Key("weir.inflow_top", "float", "m", 0.0,
-        "top of the inflow segment (elevation above the crest); a wall closes the upstream end above it",
-        lo=-1e3, hi=1e3),
-    Key("weir.inflow_level", "float", "m", _AUTO,
-        "level above the crest for the hydrostatic density of the injected particles (default: the initial "
-        "level z - P; the core keeps it fixed, sph/WEIR.md)", lo=-1e3, hi=1e3),
-    Key("weir.full", "table", "", {}, "the full domain"),
-    Key("weir.full.geo", "table", "", {}, "gmsh -setnumber overrides of the .geo parameters"),
-    Key("weir.full.geo.*", "float", "m", None, "a .geo parameter (P, L_res, t_plate, x_down, y_down, ...)",
-        lo=-1e3, hi=1e3),
-    Key("weir.full.c0_rule", "str", "", "paper", "speed of sound: paper = the automatic rule; fall = "
-        "10 max(sqrt(2 g (y_top - y_down)), sqrt(g H)) (sph/WEIR.md)", allowed=("paper", "fall")),
-    Key("weir.trim", "table", "", {}, "the trimmed domain"),
-    Key("weir.trim.geo", "table", "", {}, "gmsh -setnumber overrides of the .geo parameters"),
-    Key("weir.trim.geo.*", "float", "m", None, "a .geo parameter", lo=-1e3, hi=1e3),
-    Key("weir.trim.c0_rule", "str", "", "fall", "as weir.full.c0_rule", allowed=("paper", "fall")),
-    Key("weir.cases", "table", "", {}, "named cases (the paper's Table 1)"),
-    Key("weir.cases.*", "table", "", None, "one case"),
-    Key("weir.cases.*.Q", "float", "m^3/s", _REQUIRED, "discharge", lo=0, lo_open=True, hi=1e3),
-    Key("weir.cases.*.z", "float", "m", _REQUIRED, "initial depth above the reservoir floor", lo=0,
-        lo_open=True, hi=1e3),
-    Key("weir.cases.*.h_sph_paper", "float", "m", None, "the paper's SPH head (Sect. 4, Table 2)"),
-    Key("weir.measured", "pairs", "[m^3/s, m]", [], "measured heads [[Q, h], ...] (Sect. 4, Table 2)"),
-)
+SECTIONS: dict[str, Section] = {}
+
+
+def register(section: Section) -> None:
+    """Add a scene kind (its table's rows join the schema; a scene with that table is resolved by it)."""
+    bad = [k.key for k in section.rows if k.key.split(".")[0] != section.name or k.side != "toml"]
+    if bad or section.name in {k.key.split(".")[0].split("[")[0] for k in _ROWS}:
+        raise _schema.SchemaError(f"section {section.name}: its rows must be its own, side toml ({bad or section.name})")
+    SECTIONS[section.name] = section
+    _BY_KEY.update({k.key: k for k in section.rows})
+
+
+def schema() -> tuple[Key, ...]:
+    """Every key a scene file may hold: the generic rows, then each registered section's."""
+    return SCHEMA + tuple(k for s in SECTIONS.values() for k in s.rows)
+
+
+def _section(s: dict) -> Section | None:
+    return next((sec for name, sec in SECTIONS.items() if name in s), None)
+
+
 _BY_KEY = {k.key: k for k in SCHEMA}
-_SCHEME_KEYS = ("kernel", "viscosity", "alpha", "beta", "boundary", "density", "integrator", "wall_contact")
 
 
 def help_keys() -> str:
     """The schema as a text table (``python -m sph scene --help-keys``)."""
     rows = [("key", "type", "unit", "default", "allowed", "doc")]
-    for k in SCHEMA:
+    for k in schema():
         rows.append((k.key, k.type, k.unit, k.default_text(), k.range_text(), k.doc))
     w = [max(len(r[i]) for r in rows) for i in range(5)]
     out = []
     for r in rows:
         out.append("  ".join(r[i].ljust(w[i]) for i in range(5)) + "  " + r[5])
     out.append("")
-    out.append("presets (numerics.preset): " + "; ".join(
-        f"{n}: " + ", ".join(f"{k}={_show(v)}" for k, v in p.items()) for n, p in PRESETS.items()))
+    out.append("presets (numerics.preset):")
+    for n, p in PRESETS.items():
+        out.append(f"  {n}: " + ", ".join(f"{k}={_show(v)}" for k, v in p.items()) + f" ({PRESET_DOCS[n]})")
+    out.append("auto: computed during resolution; preset: from numerics.preset; required: must be given")
     return "\n".join(out)
 
 
@@ -376,7 +257,7 @@ def _apply_override(path: Path, data: dict, ov: str) -> None:
 
 
 def validate(data: dict, path: str | os.PathLike = "<scene>") -> dict:
-    """Check every key of ``data`` against :data:`SCHEMA`, fill defaults, check the geometry."""
+    """Check every key of ``data`` against the schema (:func:`schema`), fill defaults, check the geometry."""
     path = Path(path)
     out = _walk(path, data, "", "")
     _check_whole(path, out)
@@ -401,16 +282,16 @@ def _walk(path: Path, table: dict, generic: str, concrete: str) -> dict:
             raise SceneError(path, ckey, "unknown key; python -m sph scene --help-keys lists the keys", value)
         out[name] = _check_value(path, k, ckey, value)
     # required keys and defaults of this table
-    for k in SCHEMA:
+    for k in schema():
         parent, _, leaf = k.key.rpartition(".")
         if parent != generic or leaf == "*" or leaf in out:
             continue
         ckey = f"{concrete}.{leaf}" if concrete else leaf
-        if k.default is _REQUIRED:
-            if generic == "" and k.key in ("numerics", "run"):
-                raise SceneError(path, ckey, "missing table [" + k.key + "]")
+        if k.need == "required":
+            if k.type == "table":
+                raise SceneError(path, ckey, "missing table [" + ckey + "]")
             raise SceneError(path, ckey, "missing value")
-        if k.default is None or k.default is _AUTO or k.default is _P:
+        if k.need != "default":
             continue
         if k.type == "table":
             out[leaf] = _walk(path, {}, k.key, ckey)
@@ -436,7 +317,7 @@ def _finite(path: Path, key: str, v: Any, bound: float | None = None) -> float:
     return f
 
 
-def _point_list(path: Path, key: str, v: Any, n_min: int, what: str) -> list[list[float]]:
+def _point_list(path: Path, key: str, v: Any, n_min: int, what: str, bound: float = COORD_MAX) -> list[list[float]]:
     if not isinstance(v, list) or len(v) < n_min:
         raise SceneError(path, key, f"expected {what}: a list of at least {n_min} [x, y] points", v)
     if len(v) > MAX_VERTICES:
@@ -445,7 +326,7 @@ def _point_list(path: Path, key: str, v: Any, n_min: int, what: str) -> list[lis
     for p in v:
         if not (isinstance(p, list) and len(p) == 2 and all(_num(c) for c in p)):
             raise SceneError(path, key, f"expected {what}: every point a pair [x, y] of numbers", v)
-        pts.append([_finite(path, key, p[0], COORD_MAX), _finite(path, key, p[1], COORD_MAX)])
+        pts.append([_finite(path, key, p[0], bound), _finite(path, key, p[1], bound)])
     return pts
 
 
@@ -484,19 +365,19 @@ def _check_value(path: Path, k: Key, key: str, v: Any) -> Any:
     elif t == "vec2":
         if not (isinstance(v, list) and len(v) == 2 and all(_num(c) for c in v)):
             raise SceneError(path, key, f"expected a pair [x, y] of numbers [{k.unit}]", v)
-        out = [_finite(path, key, c, COORD_MAX) for c in v]
-        if k.lo is not None and not all(k.lo <= c <= k.hi for c in out):
+        out = [_finite(path, key, c) for c in v]
+        if not all(_in_range(k, c) for c in out):
             raise SceneError(path, key, f"each component must be {k.range_text()} [{k.unit}]", v)
         return out
     elif t == "box":
         if not (isinstance(v, list) and len(v) == 4 and all(_num(c) for c in v)):
             raise SceneError(path, key, "expected [xmin, ymin, xmax, ymax] [m]", v)
-        b = [_finite(path, key, c, COORD_MAX) for c in v]
+        b = [_finite(path, key, c, _bound(k)) for c in v]
         if not (b[0] < b[2] and b[1] < b[3]):
             raise SceneError(path, key, "empty box: need xmin < xmax and ymin < ymax", v)
         return b
     elif t == "polygon":
-        pts = _point_list(path, key, v, 3, "a polygon")
+        pts = _point_list(path, key, v, 3, "a polygon", _bound(k))
         if pts[0] == pts[-1]:
             pts = pts[:-1]
         if len(pts) < 3 or abs(_area(pts)) <= 0.0:
@@ -506,7 +387,7 @@ def _check_value(path: Path, k: Key, key: str, v: Any) -> Any:
             raise SceneError(path, key, f"polygon crosses itself ({bad})", v)
         return pts
     elif t == "polyline":
-        pts = _point_list(path, key, v, 2, "a polyline")
+        pts = _point_list(path, key, v, 2, "a polyline", _bound(k))
         for a, b in zip(pts, pts[1:]):
             if a == b:
                 raise SceneError(path, key, f"zero-length segment at {a}", v)
@@ -519,12 +400,23 @@ def _check_value(path: Path, k: Key, key: str, v: Any) -> Any:
         return pts
     else:  # pragma: no cover - schema bug
         raise AssertionError(f"schema type {t}")
-    if k.lo is not None:
-        if (v <= k.lo) if k.lo_open else (v < k.lo):
-            raise SceneError(path, key, f"must be {k.range_text()} [{k.unit}]", v)
-    if k.hi is not None and v > k.hi:
+    if not _in_range(k, v):
         raise SceneError(path, key, f"must be {k.range_text()} [{k.unit}]", v)
     return v
+
+
+def _in_range(k: Key, v: float) -> bool:
+    """v within the row's bounds (the same test as sph/scene.c's)."""
+    if k.lo is not None and ((v <= k.lo) if k.lo_open else (v < k.lo)):
+        return False
+    return k.hi is None or v <= k.hi
+
+
+def _bound(k: Key) -> float:
+    """The |coordinate| bound of a box or point row (its symmetric range, else the core's)."""
+    if k.lo is not None and k.hi is not None and k.lo == -k.hi:
+        return k.hi
+    return COORD_MAX
 
 
 # -------------------------------------------------------------------------------------------- geometry
@@ -637,19 +529,9 @@ def _check_name(path: Path, key: str, v: str, allow_empty: bool = False) -> None
 
 def _check_whole(path: Path, s: dict) -> None:
     """Cross-key checks: something to simulate, exactly one shape per region, unique probe names..."""
-    weir = "weir" in s
-    if weir:
-        for key in ("fluid", "walls", "inlets", "outlets"):
-            if s.get(key):
-                raise SceneError(path, key, "a weir scene takes its geometry from weir.geometry; remove it",
-                                 s[key])
-        w = s["weir"]
-        if w["case"] and w["case"] not in w.get("cases", {}):
-            raise SceneError(path, "weir.case", "no such case in weir.cases; known: "
-                             + ", ".join(w.get("cases", {})), w["case"])
-        for k in ("Q", "z"):
-            if k not in w and not w["case"]:
-                raise SceneError(path, f"weir.{k}", "missing value (give it or weir.case)")
+    sec = _section(s)
+    if sec is not None:
+        sec.check(path, s)
     elif not s.get("fluid"):
         raise SceneError(path, "fluid", "no fluid: declare at least one [[fluid]] region", s.get("fluid", []))
     for i, f in enumerate(s.get("fluid", [])):
@@ -669,9 +551,9 @@ def _check_whole(path: Path, s: dict) -> None:
             raise SceneError(path, f"inlets[{i}].normal", "normal has no length", inl["normal"])
     if "probe" in s["run"]["steady"]:
         pr = s["run"]["steady"]["probe"]
-        if not weir and pr not in names:
+        if sec is None and pr not in names:
             raise SceneError(path, "run.steady.probe", "no probe of that name; probes: " + ", ".join(names), pr)
-    if s["run"]["until_steady"] and not names and not weir:
+    if s["run"]["until_steady"] and not names and sec is None:
         raise SceneError(path, "run.until_steady", "needs a probe to watch: declare [[probes]]", True)
     r = s["run"]
     rows = r["t_end"] / r["probe_interval"]
@@ -686,21 +568,18 @@ def _check_whole(path: Path, s: dict) -> None:
 
 # ------------------------------------------------------------------------------------------- resolving
 def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
-    """The resolved scene (``scene.json``): every default filled in, geometry expanded to coordinates."""
+    """The resolved scene (``scene.json``): every default filled in, geometry expanded to coordinates, every
+    key of :data:`JSON_KEYS` given, in the table's order."""
     src = Path(source)
     s = json.loads(json.dumps(scene))
     num = s["numerics"]
     preset = PRESETS[num["preset"]]
     for k in _SCHEME_KEYS:
         num.setdefault(k, preset[k])
-    if num["kernel"] not in KERNELS:  # pragma: no cover - guarded by the schema
-        raise SceneError(src, "numerics.kernel", "unknown kernel", num["kernel"])
     name = s.get("name") or src.stem
-    out: dict[str, Any] = {"format": FORMAT, "name": name, "source": _rel(src)}
-    if "weir" in s:
-        from . import weir as _weir  # noqa: PLC0415 - gmsh is imported only for weir scenes
-
-        geo = _weir.build(s, src)
+    sec = _section(s)
+    if sec is not None:
+        geo = sec.build(s, src)
         fluid, walls, inlets, outlets, probes = geo.fluid, geo.walls, geo.inlets, geo.outlets, geo.probes
         probes = probes + [p for p in s.get("probes", []) if p["name"] not in {q["name"] for q in probes}]
         if geo.c0 and not s["physics"].get("c0"):
@@ -708,7 +587,6 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
         if geo.c0_vmax and not s["physics"].get("c0_vmax"):
             s["physics"]["c0_vmax"] = geo.c0_vmax
         domain = s.get("domain") or geo.domain
-        s["run"]["steady"].setdefault("probe", "head")
     else:
         fluid = []
         for i, f in enumerate(s.get("fluid", [])):
@@ -741,21 +619,29 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
         steady["probe"] = probes[0]["name"] if probes else ""
     if s["run"]["until_steady"] and steady["probe"] not in {p["name"] for p in probes}:
         raise SceneError(src, "run.steady.probe", "no probe of that name", steady["probe"])
-    phys = s["physics"]
-    out["physics"] = {k: phys[k] for k in ("rho0", "gravity", "gamma", "c0", "c0_vmax", "nu")}
-    out["numerics"] = {k: num[k] for k in ("preset", "dx", "h_over_dx", "cfl", "kernel", "viscosity", "alpha",
-                                           "beta", "boundary", "density", "delta", "wall_contact",
-                                           "integrator", "smoothing_length")}
-    out["checks"] = {k: s["checks"][k] for k in ("energy_gain", "mach", "density_error")}
-    r = s["run"]
-    out["run"] = {"t_end": r["t_end"], "snapshot_interval": r["snapshot_interval"],
-                  "probe_interval": r["probe_interval"], "until_steady": r["until_steady"],
-                  "steady": {k: steady[k] for k in ("probe", "window", "tol", "t_min")}}
-    out["domain"] = [float(c) for c in domain]
-    out["fluid"], out["walls"], out["inlets"] = fluid, walls, inlets
-    out["outlets"], out["probes"] = outlets, probes
+    full = dict(s, format=FORMAT, name=name, source=_rel(src), domain=[float(c) for c in domain], fluid=fluid,
+                walls=walls, inlets=inlets, outlets=outlets, probes=probes)
+    out = _project(full, "")
     _check_name(src, "name", name)
-    check_resolved(out, src, weir="weir" in s)
+    check_resolved(out, src, sec.name if sec is not None else None)
+    return out
+
+
+def _project(table: dict, generic: str) -> dict:
+    """The scene.json rows of one table (``generic``: its schema path), in the order of :data:`JSON_KEYS`."""
+    out: dict[str, Any] = {}
+    for k in JSON_KEYS:
+        parent, _, leaf = k.key.rpartition(".")
+        if parent != generic:
+            continue
+        if leaf not in table:  # pragma: no cover - a resolution bug, not a user's error
+            raise AssertionError(f"resolution left scene.json key {k.key} unset")
+        v = table[leaf]
+        if k.type == "table":
+            v = _project(v, k.key)
+        elif k.type == "tables":
+            v = [_project(e, k.key + "[]") for e in v]
+        out[leaf] = v
     return out
 
 
@@ -834,15 +720,6 @@ def estimate(res: dict) -> dict[str, float]:
             "work": work, "steps": steps, "c0": c0, "extent": (bx1 - bx0, by1 - by0), "cell_size": size}
 
 
-# the core's limits (sph/sph.h)
-LIMIT_PARTICLES = 1e9
-LIMIT_CELLS = 1e9
-LIMIT_VERTICES = 1e7
-LIMIT_SETUP_WORK = 1e11
-LIMIT_STEPS = 1e9
-MAX_INLETS = 127
-MAX_OUTLETS = 1000
-GRAVITY_MAX = 1e4  # [m/s^2] |g|
 FIXED_COLUMNS = ("t", "step", "dt", "n_fluid", "n_injected", "n_removed", "n_lost", "ekin", "vmax", "rho_err",
                  "energy")
 
@@ -886,15 +763,20 @@ def _gib(b: float) -> str:
     return f"{b / 2**30:.3g} GiB"
 
 
-def check_resolved(res: dict, src: str | os.PathLike = "<scene>", weir: bool = False) -> None:
+def check_resolved(res: dict, src: str | os.PathLike = "<scene>", section: str | None = None) -> None:
     """What the core would refuse or could not hold, refused here naming the scene file and key: the
     particle and cell counts against the memory, the automatic c0, fluid regions that hold no particle,
     lie outside the domain, overlap another or lie across a wall."""
     src = Path(src)
     num, phys = res["numerics"], res["physics"]
     dx = num["dx"]
-    if math.hypot(*phys["gravity"]) > GRAVITY_MAX:
-        raise SceneError(src, "physics.gravity", f"|g| must be at most {GRAVITY_MAX:g} m/s^2", phys["gravity"])
+    g_max = _BY_KEY["physics.gravity"].hi
+    if math.hypot(*phys["gravity"]) > g_max:
+        raise SceneError(src, "physics.gravity", f"|g| must be at most {g_max:g} m/s^2", phys["gravity"])
+    user = SECTIONS[section].user_keys if section else {}
+
+    def ukey(generic: str, concrete: str) -> str:  # the key a message names: the section's, if it maps it
+        return user.get(generic, concrete)
     for key, n_max in (("inlets", MAX_INLETS), ("outlets", MAX_OUTLETS)):
         if len(res[key]) > n_max:
             raise SceneError(src, key, f"at most {n_max}", f"{len(res[key])} {key}")
@@ -903,7 +785,9 @@ def check_resolved(res: dict, src: str | os.PathLike = "<scene>", weir: bool = F
             raise SceneError(src, f"probes[{i}].name", "is the name of a fixed probes.csv column ("
                              + ", ".join(FIXED_COLUMNS) + ")", p["name"])
     check_limits(res, src)
-    fkey = (lambda i, k: "weir.geometry") if weir else (lambda i, k: f"fluid[{i}].{k}")
+    def fkey(i: int, k: str) -> str:
+        return ukey(f"fluid[].{k}", f"fluid[{i}].{k}")
+
     for i, f in enumerate(res["fluid"]):
         lo = min(p[1] for p in f["polygon"])
         if f["free_surface"] < lo:
@@ -911,11 +795,11 @@ def check_resolved(res: dict, src: str | os.PathLike = "<scene>", weir: bool = F
                              f["free_surface"])
     for i, inl in enumerate(res["inlets"]):
         if inl.get("follow_level") and abs(inl["normal"][1]) > 1e-12:
-            raise SceneError(src, "weir.inflow_follows_level" if weir else f"inlets[{i}].follow_level",
+            raise SceneError(src, ukey("inlets[].follow_level", f"inlets[{i}].follow_level"),
                              "needs a vertical inlet segment (a horizontal normal)", True)
         lo = min(inl["p0"][1], inl["p1"][1])
         if inl["free_surface"] < lo:
-            raise SceneError(src, "weir.inflow_level" if weir else f"inlets[{i}].free_surface",
+            raise SceneError(src, ukey("inlets[].free_surface", f"inlets[{i}].free_surface"),
                              f"below the lower end of the inlet ({lo:g} m)", inl["free_surface"])
     if not phys["c0"] > 0 and not phys["c0_vmax"] > 0:
         g = math.hypot(*phys["gravity"])
@@ -936,7 +820,7 @@ def check_resolved(res: dict, src: str | os.PathLike = "<scene>", weir: bool = F
             inside = (pts[:, 0] > d[0]) & (pts[:, 0] < d[2]) & (pts[:, 1] > d[1]) & (pts[:, 1] < d[3])
             outside = not inside.any()
         if outside:
-            raise SceneError(src, "domain" if not weir else "weir.geometry",
+            raise SceneError(src, ukey("domain", "domain"),
                              f"fluid region {f['name']!r} lies wholly outside the domain {_show(d)}: every "
                              "particle would be lost at the first step", f["polygon"])
     for i, fi in enumerate(res["fluid"]):

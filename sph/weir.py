@@ -9,6 +9,10 @@ Public API::
 
     g = read_geo("meshes/weir.geo", {"L_res": 3.0})     # -> Geometry (parameters, oriented segments)
     b = build(scene_dict, "sph/scenes/weir.toml")       # -> Built (fluid, walls, inlets, outlets, probes, ...)
+
+The weir is an extension of the generic scene (sph/scene.py, which knows nothing of it): importing this
+module registers its section, the keys of ``[weir]`` (``sph/weir_keys.toml``), their cross-key checks
+(:func:`check`) and the resolution (:func:`build`).
 """
 from __future__ import annotations
 
@@ -21,6 +25,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from . import schema as _schema
+from . import scene as _scene
 from .scene import REPO, SceneError
 
 Point = tuple[float, float]
@@ -360,3 +366,28 @@ def _ticks(a: float, b: float, step: float) -> list[float]:
     """a, ..., b at about `step` apart (both ends included)."""
     n = max(1, math.ceil((b - a) / step - 1e-9))
     return [a + (b - a) * i / n for i in range(n + 1)]
+
+
+def check(path: Path, s: dict) -> None:
+    """The weir section's cross-key checks of a validated scene: no geometry of its own, a known case, Q and
+    z given or set by the case."""
+    for key in ("fluid", "walls", "inlets", "outlets"):
+        if s.get(key):
+            raise SceneError(path, key, "a weir scene takes its geometry from weir.geometry; remove it", s[key])
+    w = s["weir"]
+    if w["case"] and w["case"] not in w.get("cases", {}):
+        raise SceneError(path, "weir.case", "no such case in weir.cases; known: " + ", ".join(w.get("cases", {})),
+                         w["case"])
+    for k in ("Q", "z"):
+        if k not in w and not w["case"]:
+            raise SceneError(path, f"weir.{k}", "missing value (give it or weir.case)")
+
+
+KEYS_FILE = Path(__file__).resolve().parent / "weir_keys.toml"
+ROWS, _ = _schema.read_keys(KEYS_FILE)
+# the keys a message about the resolved pieces names: the geometry comes from weir.geometry, the inlet from
+# weir.inflow_*
+USER_KEYS = {"fluid[].free_surface": "weir.geometry", "fluid[].polygon": "weir.geometry",
+             "fluid[].box": "weir.geometry", "domain": "weir.geometry",
+             "inlets[].follow_level": "weir.inflow_follows_level", "inlets[].free_surface": "weir.inflow_level"}
+_scene.register(_scene.Section("weir", ROWS, check, build, USER_KEYS))
