@@ -18,7 +18,10 @@ CC      ?= gcc
 CFLAGS  ?= -std=c99 -O3 -march=native -Wall -Wextra -pedantic -fopenmp
 LDLIBS  := -lcjson -lm
 SPH_SRC := $(filter-out sph/main.c,$(wildcard sph/*.c))
-SPH_HDR := $(wildcard sph/*.h)
+SPH_HDR := $(wildcard sph/*.h) sph/schemes.def
+# generated from sph/scene_keys.toml by sph/schema.py (the scene.json rows scene.c checks; never committed)
+GEN_HDR := build/scene_keys.h
+GEN_CPPFLAGS := -Ibuild
 C_TESTS := $(patsubst tests/c/%.c,build/%,$(wildcard tests/c/test_*.c))
 # the core and the C tests under AddressSanitizer + UndefinedBehaviorSanitizer (+ float-cast-overflow, which
 # -fsanitize=undefined leaves out); the first finding aborts (-fno-sanitize-recover)
@@ -47,15 +50,19 @@ lock:  ## re-resolve the Python dependencies from pyproject.toml and rewrite req
 
 setup: .venv/.installed  ## install what is missing (Debian packages, .venv); idempotent
 
-build: build/sph $(C_TESTS)  ## build the SPH core (build/sph) and its C unit tests
+build: build/sph $(C_TESTS)  ## build the SPH core (build/sph, with build/scene_keys.h from sph/scene_keys.toml) and its C unit tests
 
-build/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
+$(GEN_HDR): sph/scene_keys.toml sph/schema.py sph/schemes.def sph/sph.h
 	@mkdir -p build
-	$(CC) $(CFLAGS) -o $@ sph/main.c $(SPH_SRC) $(LDLIBS)
+	python3 sph/schema.py c-header sph/scene_keys.toml -o $@
 
-build/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
+build/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) $(GEN_HDR) | .venv/.installed
 	@mkdir -p build
-	$(CC) $(CFLAGS) -Isph -o $@ $< $(SPH_SRC) $(LDLIBS)
+	$(CC) $(CFLAGS) $(GEN_CPPFLAGS) -o $@ sph/main.c $(SPH_SRC) $(LDLIBS)
+
+build/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) $(GEN_HDR) | .venv/.installed
+	@mkdir -p build
+	$(CC) $(CFLAGS) $(GEN_CPPFLAGS) -Isph -o $@ $< $(SPH_SRC) $(LDLIBS)
 
 test: build .venv/.installed  ## all fast tests: C unit tests (plain and under ASan + UBSan), then pytest (what CI runs)
 	@$(MAKE) --no-print-directory test-c
@@ -71,13 +78,13 @@ test-slow: build .venv/.installed  ## long runs and the extremes (pytest -m slow
 fuzz: build .venv/.installed  ## every fuzz test: the fast slices and the full runs (-m fuzz; front ends and core)
 	OMP_NUM_THREADS=1 $(PY) -m pytest -q -s -m 'fuzz or not fuzz' $(wildcard tests/test_fuzz_*.py)
 
-build/asan/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
+build/asan/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) $(GEN_HDR) | .venv/.installed
 	@mkdir -p build/asan
-	$(CC) $(ASAN_CFLAGS) -o $@ sph/main.c $(SPH_SRC) $(LDLIBS)
+	$(CC) $(ASAN_CFLAGS) $(GEN_CPPFLAGS) -o $@ sph/main.c $(SPH_SRC) $(LDLIBS)
 
-build/asan/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
+build/asan/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) $(GEN_HDR) | .venv/.installed
 	@mkdir -p build/asan
-	$(CC) $(ASAN_CFLAGS) -Isph -o $@ $< $(SPH_SRC) $(LDLIBS)
+	$(CC) $(ASAN_CFLAGS) $(GEN_CPPFLAGS) -Isph -o $@ $< $(SPH_SRC) $(LDLIBS)
 
 test-asan-c: $(ASAN_TESTS)  ## the C unit tests under ASan + UBSan (+ float-cast-overflow): the fast part of test-asan
 	@set -e; for t in $(ASAN_TESTS); do echo "== $$t"; $(ASAN_ENV) $$t; done

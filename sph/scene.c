@@ -1,5 +1,10 @@
 /* scene.c: read and check the resolved scene (RUN/scene.json, sph/SCENE.md) with cJSON.
- * Every error names scene.json and the key: "scene.json: KEY: problem (got VALUE)". */
+ * Every error names scene.json and the key: "scene.json: KEY: problem (got VALUE)".
+ * The keys, their kinds and their ranges are the rows of sph/scene_keys.toml, the table the front end
+ * validates the scene file against: make build writes them into build/scene_keys.h (sph/schema.py), an
+ * X-macro list expanded below into KEYS. check_table() requires every key of the table, refuses any other
+ * and checks each value's kind and range from its row; scene_load() then reads the values and checks what
+ * lies across keys (names, boxes, unit normals, counts). */
 #define _POSIX_C_SOURCE 200809L /* fstat, fileno */
 #include <errno.h>
 #include <math.h>
@@ -12,6 +17,23 @@
 #include <cjson/cJSON.h>
 
 #include "sph.h"
+
+/* the rows of scene.json (build/scene_keys.h, generated from sph/scene_keys.toml) */
+typedef enum { SK_STR, SK_NUMBER, SK_BOOL, SK_VEC2, SK_BOX, SK_POINTS, SK_OBJECT, SK_ARRAY } KeyKind;
+typedef struct {
+    const char *key; /* dotted path; "[]" marks the members of an array of objects */
+    KeyKind kind;
+    double lo, hi;   /* bounds of every number of the value */
+    int lo_open;     /* lo excluded */
+    int min_points;  /* SK_POINTS: the fewest [x, y] points */
+} KeyRow;
+
+static const KeyRow KEYS[] = {
+#define SCENE_KEY(key, kind, lo, hi, lo_open, min_points) {key, SK_##kind, lo, hi, lo_open, min_points},
+#include "scene_keys.h"
+#undef SCENE_KEY
+};
+#define NKEYS (sizeof KEYS / sizeof *KEYS)
 
 typedef struct {
     char *err;
@@ -30,152 +52,218 @@ static void fail(Ctx *c, const char *key, const char *problem, const cJSON *got)
     free(v);
 }
 
-static const cJSON *obj(Ctx *c, const cJSON *o, const char *key, const char *path)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    if (!cJSON_IsObject(v)) fail(c, path, "missing or not an object", v);
-    return v;
-}
-
-static double num(Ctx *c, const cJSON *o, const char *key, const char *path, double lo, double hi, int need,
-                  double def)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    if (!v) {
-        if (need) fail(c, path, "missing", NULL);
-        return def;
-    }
-    if (!cJSON_IsNumber(v)) {
-        fail(c, path, "must be a number", v);
-        return def;
-    }
-    double d = v->valuedouble;
-    if (!isfinite(d) || d < lo || d > hi) {
-        char msg[128];
-        snprintf(msg, sizeof msg, "must be in [%g, %g]", lo, hi);
-        fail(c, path, msg, v);
-    }
-    return d;
-}
-
-static void str(Ctx *c, const cJSON *o, const char *key, const char *path, char *out, int len, const char *def)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    if (!v && def) {
-        snprintf(out, (size_t)len, "%s", def);
-        return;
-    }
-    if (!cJSON_IsString(v)) {
-        fail(c, path, "must be a string", v);
-        out[0] = '\0';
-        return;
-    }
-    if (strlen(v->valuestring) >= (size_t)len) { /* refused, never cut: a cut name can collide with another */
-        char msg[64];
-        snprintf(msg, sizeof msg, "too long, at most %d characters", len - 1);
-        fail(c, path, msg, v);
-        out[0] = '\0';
-        return;
-    }
-    snprintf(out, (size_t)len, "%s", v->valuestring);
-}
-
-static int choice(Ctx *c, const cJSON *o, const char *key, const char *path, const SchemeName *tab,
-                  const char *def)
-{
-    char s[SPH_MAX_NAME];
-    str(c, o, key, path, s, sizeof s, def);
-    if (c->bad) return 0;
-    int k = scheme_lookup(tab, s);
-    if (k < 0) {
-        char list[256], msg[320];
-        scheme_list(tab, list, sizeof list);
-        snprintf(msg, sizeof msg, "unknown name, expected one of: %s", list);
-        fail(c, path, msg, cJSON_GetObjectItemCaseSensitive(o, key));
-        return 0;
-    }
-    return k;
-}
-
-/* fixed-length numeric array */
-static int vec(Ctx *c, const cJSON *v, const char *path, double *out, int n)
-{
-    if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != n) {
-        char msg[64];
-        snprintf(msg, sizeof msg, "must be an array of %d numbers", n);
-        fail(c, path, msg, v);
-        return -1;
-    }
-    for (int i = 0; i < n; i++) {
-        const cJSON *e = cJSON_GetArrayItem(v, i);
-        if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble)) {
-            fail(c, path, "must contain finite numbers", v);
-            return -1;
-        }
-        out[i] = e->valuedouble;
-    }
-    return 0;
-}
-
-/* coordinates are bounded (SPH_MAX_COORD): the cell grid and the sample counts derived from them stay
- * finite and within int (sph/limits.c estimates them before anything is allocated) */
-static int coords(Ctx *c, const cJSON *v, const char *path, const double *x, int n)
-{
-    for (int i = 0; i < n; i++)
-        if (fabs(x[i]) > SPH_MAX_COORD) {
-            char msg[96];
-            snprintf(msg, sizeof msg, "coordinates must be within [-%g, %g] m", SPH_MAX_COORD, SPH_MAX_COORD);
-            fail(c, path, msg, v);
-            return -1;
-        }
-    return 0;
-}
-
-/* array of [x, y] points */
-static double *points(Ctx *c, const cJSON *v, const char *path, int minpts, int *np)
-{
-    *np = 0;
-    if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < minpts) {
-        char msg[64];
-        snprintf(msg, sizeof msg, "must be an array of at least %d [x, y] points", minpts);
-        fail(c, path, msg, v);
-        return NULL;
-    }
-    int n = cJSON_GetArraySize(v);
-    double *p = sph_alloc(sizeof(double) * 2 * (size_t)n, path);
-    for (int i = 0; i < n; i++)
-        if (vec(c, cJSON_GetArrayItem(v, i), path, p + 2 * i, 2) || coords(c, cJSON_GetArrayItem(v, i), path, p + 2 * i, 2)) {
-            free(p);
-            return NULL;
-        }
-    *np = n;
-    return p;
-}
-
-static const cJSON *list(Ctx *c, const cJSON *root, const char *key, int need)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(root, key);
-    if (!v) {
-        if (need) fail(c, key, "missing", NULL);
-        return NULL;
-    }
-    if (!cJSON_IsArray(v)) fail(c, key, "must be an array", v);
-    return v;
-}
-
-static void item_name(Ctx *c, const cJSON *e, const char *key, int i, char *out)
-{
-    char path[96];
-    snprintf(path, sizeof path, "%s[%d].name", key, i);
-    str(c, e, "name", path, out, SPH_MAX_NAME, "");
-}
-
 /* printable copy of at most n bytes of s (the JSON near a parse error may hold any byte) */
 static void printable(char *out, const char *s, size_t n)
 {
     size_t k = 0;
     for (; k < n && s[k]; k++) out[k] = (s[k] >= 0x20 && s[k] < 0x7f) ? s[k] : '?';
     out[k] = '\0';
+}
+
+static const KeyRow *key_row(const char *key)
+{
+    for (size_t k = 0; k < NKEYS; k++)
+        if (!strcmp(KEYS[k].key, key)) return &KEYS[k];
+    return NULL;
+}
+
+/* the leaf of `key` when it is a direct member of the table `generic` ("" is the root), else NULL */
+static const char *member_of(const char *key, const char *generic)
+{
+    const size_t n = strlen(generic);
+    if (n) {
+        if (strncmp(key, generic, n) != 0 || key[n] != '.') return NULL;
+        key += n + 1;
+    }
+    return strchr(key, '.') ? NULL : key;
+}
+
+static void join(char *out, size_t len, const char *a, const char *b)
+{
+    snprintf(out, len, "%s%s%s", a, a[0] ? "." : "", b);
+}
+
+static int in_range(const KeyRow *r, double d)
+{
+    return isfinite(d) && (r->lo_open ? d > r->lo : d >= r->lo) && d <= r->hi;
+}
+
+static void range_text(const KeyRow *r, char *out, size_t len)
+{
+    snprintf(out, len, "%c%g, %g]", r->lo_open ? '(' : '[', r->lo, r->hi);
+}
+
+/* an array of n numbers (n < 0: any length), each finite and in the row's range */
+static int numbers(Ctx *c, const KeyRow *r, const cJSON *v, const char *path, int n, const cJSON *whole)
+{
+    if (!cJSON_IsArray(v) || (n >= 0 && cJSON_GetArraySize(v) != n)) {
+        char msg[64];
+        snprintf(msg, sizeof msg, "must be an array of %d numbers", n);
+        fail(c, path, msg, whole);
+        return -1;
+    }
+    for (const cJSON *e = v->child; e; e = e->next) {
+        if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble)) {
+            fail(c, path, "must contain finite numbers", whole);
+            return -1;
+        }
+        if (!in_range(r, e->valuedouble)) {
+            char msg[96], rt[64];
+            range_text(r, rt, sizeof rt);
+            snprintf(msg, sizeof msg, "every number must be in %s", rt);
+            fail(c, path, msg, whole);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static void check_table(Ctx *c, const cJSON *o, const char *generic, const char *concrete);
+
+/* one value against its row: kind, shape and range */
+static void check_value(Ctx *c, const KeyRow *r, const cJSON *v, const char *path)
+{
+    char msg[128], rt[64];
+    switch (r->kind) {
+    case SK_STR:
+        if (!cJSON_IsString(v)) fail(c, path, "must be a string", v);
+        break;
+    case SK_BOOL:
+        if (!cJSON_IsBool(v)) fail(c, path, "must be true or false", v);
+        break;
+    case SK_NUMBER:
+        if (!cJSON_IsNumber(v)) {
+            fail(c, path, "must be a number", v);
+        } else if (!in_range(r, v->valuedouble)) {
+            range_text(r, rt, sizeof rt);
+            snprintf(msg, sizeof msg, "must be in %s", rt);
+            fail(c, path, msg, v);
+        }
+        break;
+    case SK_VEC2:
+        numbers(c, r, v, path, 2, v);
+        break;
+    case SK_BOX:
+        numbers(c, r, v, path, 4, v);
+        break;
+    case SK_POINTS:
+        if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < r->min_points) {
+            snprintf(msg, sizeof msg, "must be an array of at least %d [x, y] points", r->min_points);
+            fail(c, path, msg, v);
+            break;
+        }
+        for (const cJSON *e = v->child; e && !c->bad; e = e->next) numbers(c, r, e, path, 2, v);
+        break;
+    case SK_OBJECT:
+        if (!cJSON_IsObject(v)) fail(c, path, "must be an object", v);
+        else check_table(c, v, r->key, path);
+        break;
+    case SK_ARRAY: {
+        if (!cJSON_IsArray(v)) {
+            fail(c, path, "must be an array", v);
+            break;
+        }
+        char g[96], p[224];
+        snprintf(g, sizeof g, "%s[]", r->key);
+        int i = 0;
+        for (const cJSON *e = v->child; e && !c->bad; e = e->next, i++) {
+            snprintf(p, sizeof p, "%s[%d]", path, i);
+            if (!cJSON_IsObject(e)) fail(c, p, "must be an object", e);
+            else check_table(c, e, g, p);
+        }
+        break;
+    }
+    }
+}
+
+/* the object `o` at schema path `generic` (concrete path `concrete`, for the messages): every key of the
+ * table there present and valid (scene.json holds them all, resolved), no other key */
+static void check_table(Ctx *c, const cJSON *o, const char *generic, const char *concrete)
+{
+    char path[192];
+    for (size_t k = 0; k < NKEYS && !c->bad; k++) {
+        const char *leaf = member_of(KEYS[k].key, generic);
+        if (!leaf) continue;
+        join(path, sizeof path, concrete, leaf);
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, leaf);
+        if (!v) fail(c, path, "missing: scene.json gives every key (python -m sph resolve writes them)", NULL);
+        else check_value(c, &KEYS[k], v, path);
+    }
+    for (const cJSON *e = o->child; e && !c->bad; e = e->next) {
+        char g[192], name[48];
+        join(g, sizeof g, generic, e->string ? e->string : "");
+        if (key_row(g)) continue;
+        printable(name, e->string ? e->string : "", 40);
+        for (char *q = name; *q; q++)
+            if (*q == ':') *q = '?';
+        join(path, sizeof path, concrete, name);
+        fail(c, path, "unknown key (python -m sph scene --help-keys lists the keys)", e);
+    }
+}
+
+/* a member of a checked object (check_table has required it) */
+static const cJSON *get(const cJSON *o, const char *key)
+{
+    return cJSON_GetObjectItemCaseSensitive(o, key);
+}
+
+static double num(const cJSON *o, const char *key)
+{
+    return get(o, key)->valuedouble;
+}
+
+static void vec(const cJSON *v, double *out, int n)
+{
+    for (int i = 0; i < n; i++) out[i] = cJSON_GetArrayItem(v, i)->valuedouble;
+}
+
+/* a checked string, refused when too long for the core */
+static void str(Ctx *c, const cJSON *o, const char *key, const char *path, char *out, int len)
+{
+    const cJSON *v = get(o, key);
+    out[0] = '\0';
+    if (c->bad) return;
+    if (strlen(v->valuestring) >= (size_t)len) { /* refused, never cut: a cut name can collide with another */
+        char msg[64];
+        snprintf(msg, sizeof msg, "too long, at most %d characters", len - 1);
+        fail(c, path, msg, v);
+        return;
+    }
+    snprintf(out, (size_t)len, "%s", v->valuestring);
+}
+
+static int choice(Ctx *c, const cJSON *o, const char *key, const char *path, const SchemeName *tab)
+{
+    char s[SPH_MAX_NAME];
+    str(c, o, key, path, s, sizeof s);
+    if (c->bad) return 0;
+    int k = scheme_lookup(tab, s);
+    if (k < 0) {
+        char list[256], msg[320];
+        scheme_list(tab, list, sizeof list);
+        snprintf(msg, sizeof msg, "unknown name, expected one of: %s", list);
+        fail(c, path, msg, get(o, key));
+        return 0;
+    }
+    return k;
+}
+
+/* a checked array of [x, y] points */
+static double *points(const cJSON *v, const char *path, int *np)
+{
+    const int n = cJSON_GetArraySize(v);
+    double *p = sph_alloc(sizeof(double) * 2 * (size_t)n, path);
+    int i = 0;
+    for (const cJSON *e = v->child; e; e = e->next, i++) vec(e, p + 2 * i, 2);
+    *np = n;
+    return p;
+}
+
+static void item_name(Ctx *c, const cJSON *e, const char *key, int i, char *out)
+{
+    char path[96];
+    snprintf(path, sizeof path, "%s[%d].name", key, i);
+    str(c, e, "name", path, out, SPH_MAX_NAME);
 }
 
 /* a probe name is a column of probes.csv: no separator, quote or control character, not empty, not the
@@ -304,193 +392,162 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
         cJSON_Delete(root);
         return 2;
     }
+    check_table(&c, root, "", "");
+    if (c.bad) {
+        cJSON_Delete(root);
+        return 2;
+    }
     char fmt[64];
-    str(&c, root, "format", "format", fmt, sizeof fmt, NULL);
-    if (!c.bad && strcmp(fmt, "weirlab-sph-scene/1") != 0)
-        fail(&c, "format", "unsupported format, expected \"weirlab-sph-scene/1\"",
-             cJSON_GetObjectItemCaseSensitive(root, "format"));
-    str(&c, root, "name", "name", sc->name, sizeof sc->name, "run");
-    str(&c, root, "source", "source", sc->source, sizeof sc->source, "");
+    str(&c, root, "format", "format", fmt, sizeof fmt);
+    if (!c.bad && strcmp(fmt, SCENE_FORMAT) != 0)
+        fail(&c, "format", "unsupported format, expected \"" SCENE_FORMAT "\"", get(root, "format"));
+    str(&c, root, "name", "name", sc->name, sizeof sc->name);
+    str(&c, root, "source", "source", sc->source, sizeof sc->source);
 
-    const cJSON *ph = obj(&c, root, "physics", "physics");
-    if (!c.bad) {
-        sc->rho0 = num(&c, ph, "rho0", "physics.rho0", 1e-3, 1e6, 0, 1000.0);
-        const cJSON *g = cJSON_GetObjectItemCaseSensitive(ph, "gravity");
-        if (g) {
-            if (vec(&c, g, "physics.gravity", sc->g, 2) == 0 && hypot(sc->g[0], sc->g[1]) > 1e4)
-                fail(&c, "physics.gravity", "|g| must be at most 1e4 m/s^2", g);
-        } else {
-            sc->g[0] = 0.0, sc->g[1] = -9.81;
-        }
-        sc->gamma = num(&c, ph, "gamma", "physics.gamma", 1.0, 20.0, 0, 7.0);
-        sc->c0_in = num(&c, ph, "c0", "physics.c0", 0.0, 1e5, 0, 0.0);
-        sc->c0_vmax = num(&c, ph, "c0_vmax", "physics.c0_vmax", 0.0, 1e4, 0, 0.0);
-        sc->nu = num(&c, ph, "nu", "physics.nu", 0.0, 1e3, 0, 1e-6);
+    const cJSON *ph = get(root, "physics");
+    sc->rho0 = num(ph, "rho0");
+    vec(get(ph, "gravity"), sc->g, 2);
+    const double g_max = key_row("physics.gravity")->hi;
+    if (!c.bad && hypot(sc->g[0], sc->g[1]) > g_max) {
+        char msg[64];
+        snprintf(msg, sizeof msg, "|g| must be at most %g m/s^2", g_max);
+        fail(&c, "physics.gravity", msg, get(ph, "gravity"));
     }
-    const cJSON *nm = obj(&c, root, "numerics", "numerics");
-    if (!c.bad) {
-        str(&c, nm, "preset", "numerics.preset", sc->preset, sizeof sc->preset, "custom");
-        sc->dx = num(&c, nm, "dx", "numerics.dx", 1e-5, 10.0, 1, 0.0);
-        if (!c.bad && sc->dx <= 0) fail(&c, "numerics.dx", "must be > 0", cJSON_GetObjectItem(nm, "dx"));
-        sc->h_over_dx = num(&c, nm, "h_over_dx", "numerics.h_over_dx", 0.8, 3.0, 0, 1.3);
-        sc->cfl = num(&c, nm, "cfl", "numerics.cfl", 1e-3, 1.0, 0, 0.2);
-        sc->kernel = (KernelKind)choice(&c, nm, "kernel", "numerics.kernel", KERNEL_NAMES, "cubic_spline");
-        sc->visc = (ViscKind)choice(&c, nm, "viscosity", "numerics.viscosity", VISC_NAMES, "artificial");
-        sc->alpha = num(&c, nm, "alpha", "numerics.alpha", 0.0, 10.0, 0, 0.1);
-        sc->beta = num(&c, nm, "beta", "numerics.beta", 0.0, 10.0, 0, 0.0);
-        sc->boundary = (BoundaryKind)choice(&c, nm, "boundary", "numerics.boundary", BOUNDARY_NAMES, "repulsive");
-        sc->density = (DensityKind)choice(&c, nm, "density", "numerics.density", DENSITY_NAMES, "continuity");
-        sc->delta = num(&c, nm, "delta", "numerics.delta", 0.0, 1.0, 0, 0.1);
-        sc->wall_contact = num(&c, nm, "wall_contact", "numerics.wall_contact", 0.0, 0.5, 0, 0.0);
-        sc->integrator = (IntegratorKind)choice(&c, nm, "integrator", "numerics.integrator", INTEGRATOR_NAMES, "rk2");
-        sc->smoothing = (SmoothingKind)choice(&c, nm, "smoothing_length", "numerics.smoothing_length",
-                                              SMOOTHING_NAMES, "constant");
-    }
-    /* health checks (health.c): optional table, defaults as in SCENE.md */
-    sc->chk_energy = 0.01, sc->chk_mach = 1.0, sc->chk_density = 0.2;
-    const cJSON *ck = cJSON_GetObjectItemCaseSensitive(root, "checks");
-    if (!c.bad && ck) {
-        if (!cJSON_IsObject(ck)) fail(&c, "checks", "must be an object", ck);
-        else {
-            sc->chk_energy = num(&c, ck, "energy_gain", "checks.energy_gain", 1e-6, 1e3, 0, 0.01);
-            sc->chk_mach = num(&c, ck, "mach", "checks.mach", 1e-3, 1e3, 0, 1.0);
-            sc->chk_density = num(&c, ck, "density_error", "checks.density_error", 1e-6, 1e3, 0, 0.2);
-        }
-    }
-    const cJSON *rn = obj(&c, root, "run", "run");
-    if (!c.bad) {
-        sc->t_end = num(&c, rn, "t_end", "run.t_end", 0.0, 1e6, 1, 0.0);
-        sc->snapshot_interval = num(&c, rn, "snapshot_interval", "run.snapshot_interval", 1e-6, 1e6, 0, 0.05);
-        sc->probe_interval = num(&c, rn, "probe_interval", "run.probe_interval", 1e-7, 1e6, 0, 0.01);
-        const cJSON *us = cJSON_GetObjectItemCaseSensitive(rn, "until_steady");
-        if (us && !cJSON_IsBool(us)) fail(&c, "run.until_steady", "must be true or false", us);
-        sc->until_steady = us ? cJSON_IsTrue(us) : 0;
-        const cJSON *st = cJSON_GetObjectItemCaseSensitive(rn, "steady");
-        sc->steady_window = 2.0, sc->steady_tol = 0.003, sc->steady_tmin = 4.0;
-        snprintf(sc->steady_probe, sizeof sc->steady_probe, "head");
-        if (st) {
-            if (!cJSON_IsObject(st)) fail(&c, "run.steady", "must be an object", st);
-            else {
-                str(&c, st, "probe", "run.steady.probe", sc->steady_probe, sizeof sc->steady_probe, "head");
-                sc->steady_window = num(&c, st, "window", "run.steady.window", 1e-6, 1e6, 0, 2.0);
-                sc->steady_tol = num(&c, st, "tol", "run.steady.tol", 1e-12, 1e3, 0, 0.003);
-                sc->steady_tmin = num(&c, st, "t_min", "run.steady.t_min", 0.0, 1e6, 0, 4.0);
-            }
-        }
-    }
-    const cJSON *dom = cJSON_GetObjectItemCaseSensitive(root, "domain");
-    if (!c.bad && vec(&c, dom, "domain", sc->domain, 4) == 0 && coords(&c, dom, "domain", sc->domain, 4) == 0 &&
-        (sc->domain[2] <= sc->domain[0] || sc->domain[3] <= sc->domain[1]))
+    sc->gamma = num(ph, "gamma");
+    sc->c0_in = num(ph, "c0");
+    sc->c0_vmax = num(ph, "c0_vmax");
+    sc->nu = num(ph, "nu");
+
+    const cJSON *nm = get(root, "numerics");
+    str(&c, nm, "preset", "numerics.preset", sc->preset, sizeof sc->preset);
+    sc->dx = num(nm, "dx");
+    sc->h_over_dx = num(nm, "h_over_dx");
+    sc->cfl = num(nm, "cfl");
+    sc->kernel = (KernelKind)choice(&c, nm, "kernel", "numerics.kernel", KERNEL_NAMES);
+    sc->visc = (ViscKind)choice(&c, nm, "viscosity", "numerics.viscosity", VISC_NAMES);
+    sc->alpha = num(nm, "alpha");
+    sc->beta = num(nm, "beta");
+    sc->boundary = (BoundaryKind)choice(&c, nm, "boundary", "numerics.boundary", BOUNDARY_NAMES);
+    sc->density = (DensityKind)choice(&c, nm, "density", "numerics.density", DENSITY_NAMES);
+    sc->delta = num(nm, "delta");
+    sc->wall_contact = num(nm, "wall_contact");
+    sc->integrator = (IntegratorKind)choice(&c, nm, "integrator", "numerics.integrator", INTEGRATOR_NAMES);
+    sc->smoothing = (SmoothingKind)choice(&c, nm, "smoothing_length", "numerics.smoothing_length", SMOOTHING_NAMES);
+
+    /* health checks (health.c, SCENE.md "Health checks") */
+    const cJSON *ck = get(root, "checks");
+    sc->chk_energy = num(ck, "energy_gain");
+    sc->chk_mach = num(ck, "mach");
+    sc->chk_density = num(ck, "density_error");
+
+    const cJSON *rn = get(root, "run");
+    sc->t_end = num(rn, "t_end");
+    sc->snapshot_interval = num(rn, "snapshot_interval");
+    sc->probe_interval = num(rn, "probe_interval");
+    sc->until_steady = cJSON_IsTrue(get(rn, "until_steady"));
+    const cJSON *st = get(rn, "steady");
+    str(&c, st, "probe", "run.steady.probe", sc->steady_probe, sizeof sc->steady_probe);
+    sc->steady_window = num(st, "window");
+    sc->steady_tol = num(st, "tol");
+    sc->steady_tmin = num(st, "t_min");
+
+    const cJSON *dom = get(root, "domain");
+    vec(dom, sc->domain, 4);
+    if (!c.bad && (sc->domain[2] <= sc->domain[0] || sc->domain[3] <= sc->domain[1]))
         fail(&c, "domain", "must be [xmin, ymin, xmax, ymax] with xmax > xmin and ymax > ymin", dom);
 
-    const cJSON *fl = list(&c, root, "fluid", 1);
-    if (!c.bad) {
-        sc->nfluids = cJSON_GetArraySize(fl);
-        if (sc->nfluids == 0) fail(&c, "fluid", "no fluid region", fl);
-        sc->fluids = sph_calloc((size_t)sc->nfluids + 1, sizeof(FluidRegion), "fluid");
-        for (int i = 0; i < sc->nfluids && !c.bad; i++) {
-            const cJSON *e = cJSON_GetArrayItem(fl, i);
-            char p[96];
-            FluidRegion *r = &sc->fluids[i];
-            item_name(&c, e, "fluid", i, r->name);
-            snprintf(p, sizeof p, "fluid[%d].polygon", i);
-            r->poly = points(&c, cJSON_GetObjectItemCaseSensitive(e, "polygon"), p, 3, &r->nv);
-            snprintf(p, sizeof p, "fluid[%d].velocity", i);
-            const cJSON *v = cJSON_GetObjectItemCaseSensitive(e, "velocity");
-            if (v) vec(&c, v, p, r->vel, 2);
-            snprintf(p, sizeof p, "fluid[%d].free_surface", i);
-            r->free_surface = num(&c, e, "free_surface", p, -1e6, 1e6, 1, 0.0);
-        }
+    const cJSON *fl = get(root, "fluid");
+    sc->nfluids = cJSON_GetArraySize(fl);
+    if (!c.bad && sc->nfluids == 0) fail(&c, "fluid", "no fluid region", fl);
+    sc->fluids = sph_calloc((size_t)sc->nfluids + 1, sizeof(FluidRegion), "fluid");
+    for (int i = 0; i < sc->nfluids && !c.bad; i++) {
+        const cJSON *e = cJSON_GetArrayItem(fl, i);
+        FluidRegion *r = &sc->fluids[i];
+        item_name(&c, e, "fluid", i, r->name);
+        r->poly = points(get(e, "polygon"), "fluid", &r->nv);
+        vec(get(e, "velocity"), r->vel, 2);
+        r->free_surface = num(e, "free_surface");
     }
-    const cJSON *wl = list(&c, root, "walls", 0);
-    if (!c.bad && wl) {
-        sc->nwalls = cJSON_GetArraySize(wl);
-        sc->walls = sph_calloc((size_t)sc->nwalls + 1, sizeof(Wall), "walls");
-        for (int i = 0; i < sc->nwalls && !c.bad; i++) {
-            const cJSON *e = cJSON_GetArrayItem(wl, i);
-            char p[96];
-            item_name(&c, e, "walls", i, sc->walls[i].name);
-            snprintf(p, sizeof p, "walls[%d].polyline", i);
-            sc->walls[i].pts = points(&c, cJSON_GetObjectItemCaseSensitive(e, "polyline"), p, 2, &sc->walls[i].nv);
-        }
+    const cJSON *wl = get(root, "walls");
+    sc->nwalls = cJSON_GetArraySize(wl);
+    sc->walls = sph_calloc((size_t)sc->nwalls + 1, sizeof(Wall), "walls");
+    for (int i = 0; i < sc->nwalls && !c.bad; i++) {
+        const cJSON *e = cJSON_GetArrayItem(wl, i);
+        item_name(&c, e, "walls", i, sc->walls[i].name);
+        sc->walls[i].pts = points(get(e, "polyline"), "walls", &sc->walls[i].nv);
     }
-    const cJSON *il = list(&c, root, "inlets", 0);
-    if (!c.bad && il) {
-        sc->ninlets = cJSON_GetArraySize(il);
-        /* a buffer particle stores its inlet in an int8_t (sph.h) */
-        if (sc->ninlets > SPH_MAX_INLETS) fail(&c, "inlets", "too many inlets (at most 127)", il);
-        sc->inlets = sph_calloc((size_t)sc->ninlets + 1, sizeof(Inlet), "inlets");
-        for (int i = 0; i < sc->ninlets && !c.bad; i++) {
-            const cJSON *e = cJSON_GetArrayItem(il, i);
-            Inlet *in = &sc->inlets[i];
-            char p[96];
-            item_name(&c, e, "inlets", i, in->name);
-            snprintf(p, sizeof p, "inlets[%d].p0", i);
-            if (vec(&c, cJSON_GetObjectItemCaseSensitive(e, "p0"), p, in->p0, 2) == 0)
-                coords(&c, cJSON_GetObjectItemCaseSensitive(e, "p0"), p, in->p0, 2);
-            snprintf(p, sizeof p, "inlets[%d].p1", i);
-            if (vec(&c, cJSON_GetObjectItemCaseSensitive(e, "p1"), p, in->p1, 2) == 0)
-                coords(&c, cJSON_GetObjectItemCaseSensitive(e, "p1"), p, in->p1, 2);
-            snprintf(p, sizeof p, "inlets[%d].normal", i);
-            vec(&c, cJSON_GetObjectItemCaseSensitive(e, "normal"), p, in->normal, 2);
-            snprintf(p, sizeof p, "inlets[%d].q", i);
-            in->q = num(&c, e, "q", p, 0.0, 1e4, 1, 0.0);
-            snprintf(p, sizeof p, "inlets[%d].free_surface", i);
-            in->free_surface = num(&c, e, "free_surface", p, -1e6, 1e6, 1, 0.0);
-            in->level = in->free_surface;
-            const cJSON *fo = cJSON_GetObjectItemCaseSensitive(e, "follow_level");
-            snprintf(p, sizeof p, "inlets[%d].follow_level", i);
-            if (fo && !cJSON_IsBool(fo)) fail(&c, p, "must be true or false", fo);
-            in->follow_level = fo ? cJSON_IsTrue(fo) : 0;
-            if (in->follow_level && fabs(in->normal[1]) > 1e-12)
-                fail(&c, p, "needs a vertical inlet segment (a horizontal normal)", fo);
-            if (c.bad) break;
-            double L = hypot(in->p1[0] - in->p0[0], in->p1[1] - in->p0[1]);
-            double nn = hypot(in->normal[0], in->normal[1]);
-            snprintf(p, sizeof p, "inlets[%d].p1", i);
-            if (L <= 0) fail(&c, p, "segment has zero length", cJSON_GetObjectItemCaseSensitive(e, "p1"));
-            snprintf(p, sizeof p, "inlets[%d].normal", i);
-            if (fabs(nn - 1.0) > 1e-6)
-                fail(&c, p, "must be a unit vector", cJSON_GetObjectItemCaseSensitive(e, "normal"));
-            in->speed = L > 0 ? in->q / L : 0.0;
-        }
+    const cJSON *il = get(root, "inlets");
+    sc->ninlets = cJSON_GetArraySize(il);
+    /* a buffer particle stores its inlet in an int8_t (sph.h) */
+    if (!c.bad && sc->ninlets > SPH_MAX_INLETS) {
+        char msg[64];
+        snprintf(msg, sizeof msg, "too many inlets (at most %d)", SPH_MAX_INLETS);
+        fail(&c, "inlets", msg, il);
     }
-    const cJSON *ol = list(&c, root, "outlets", 0);
-    if (!c.bad && ol) {
-        sc->noutlets = cJSON_GetArraySize(ol);
-        /* every fluid particle is tested against every outlet at every step */
-        if (sc->noutlets > SPH_MAX_OUTLETS) fail(&c, "outlets", "too many outlets (at most 1000)", ol);
-        sc->outlets = sph_calloc((size_t)sc->noutlets + 1, sizeof(Outlet), "outlets");
-        for (int i = 0; i < sc->noutlets && !c.bad; i++) {
-            const cJSON *e = cJSON_GetArrayItem(ol, i);
-            char p[96];
-            item_name(&c, e, "outlets", i, sc->outlets[i].name);
-            snprintf(p, sizeof p, "outlets[%d].box", i);
-            const cJSON *b = cJSON_GetObjectItemCaseSensitive(e, "box");
-            double *bx = sc->outlets[i].box;
-            if (vec(&c, b, p, bx, 4) == 0 && coords(&c, b, p, bx, 4) == 0 && (bx[2] <= bx[0] || bx[3] <= bx[1]))
-                fail(&c, p, "must be [xmin, ymin, xmax, ymax] with max > min", b);
-        }
+    if (c.bad) sc->ninlets = 0;
+    sc->inlets = sph_calloc((size_t)sc->ninlets + 1, sizeof(Inlet), "inlets");
+    for (int i = 0; i < sc->ninlets && !c.bad; i++) {
+        const cJSON *e = cJSON_GetArrayItem(il, i);
+        Inlet *in = &sc->inlets[i];
+        char p[96];
+        item_name(&c, e, "inlets", i, in->name);
+        vec(get(e, "p0"), in->p0, 2);
+        vec(get(e, "p1"), in->p1, 2);
+        vec(get(e, "normal"), in->normal, 2);
+        in->q = num(e, "q");
+        in->free_surface = num(e, "free_surface");
+        in->level = in->free_surface;
+        in->follow_level = cJSON_IsTrue(get(e, "follow_level"));
+        snprintf(p, sizeof p, "inlets[%d].follow_level", i);
+        if (!c.bad && in->follow_level && fabs(in->normal[1]) > 1e-12)
+            fail(&c, p, "needs a vertical inlet segment (a horizontal normal)", get(e, "follow_level"));
+        if (c.bad) break;
+        double L = hypot(in->p1[0] - in->p0[0], in->p1[1] - in->p0[1]);
+        double nn = hypot(in->normal[0], in->normal[1]);
+        snprintf(p, sizeof p, "inlets[%d].p1", i);
+        if (L <= 0) fail(&c, p, "segment has zero length", get(e, "p1"));
+        snprintf(p, sizeof p, "inlets[%d].normal", i);
+        if (fabs(nn - 1.0) > 1e-6) fail(&c, p, "must be a unit vector", get(e, "normal"));
+        in->speed = L > 0 ? in->q / L : 0.0;
     }
-    const cJSON *pl = list(&c, root, "probes", 0);
-    if (!c.bad && pl) {
-        sc->nprobes = cJSON_GetArraySize(pl);
-        if (sc->nprobes > SPH_MAX_PROBES) fail(&c, "probes", "too many probes (at most 16)", pl);
-        for (int i = 0; i < sc->nprobes && !c.bad; i++) {
-            const cJSON *e = cJSON_GetArrayItem(pl, i);
-            char p[96];
-            item_name(&c, e, "probes", i, sc->probes[i].name);
-            probe_name_ok(&c, e, i, sc);
-            snprintf(p, sizeof p, "probes[%d].x", i);
-            sc->probes[i].x = num(&c, e, "x", p, -1e6, 1e6, 1, 0.0);
-        }
+    const cJSON *ol = get(root, "outlets");
+    sc->noutlets = cJSON_GetArraySize(ol);
+    /* every fluid particle is tested against every outlet at every step */
+    if (!c.bad && sc->noutlets > SPH_MAX_OUTLETS) {
+        char msg[64];
+        snprintf(msg, sizeof msg, "too many outlets (at most %d)", SPH_MAX_OUTLETS);
+        fail(&c, "outlets", msg, ol);
+    }
+    if (c.bad) sc->noutlets = 0;
+    sc->outlets = sph_calloc((size_t)sc->noutlets + 1, sizeof(Outlet), "outlets");
+    for (int i = 0; i < sc->noutlets && !c.bad; i++) {
+        const cJSON *e = cJSON_GetArrayItem(ol, i);
+        char p[96];
+        item_name(&c, e, "outlets", i, sc->outlets[i].name);
+        snprintf(p, sizeof p, "outlets[%d].box", i);
+        double *bx = sc->outlets[i].box;
+        vec(get(e, "box"), bx, 4);
+        if (!c.bad && (bx[2] <= bx[0] || bx[3] <= bx[1]))
+            fail(&c, p, "must be [xmin, ymin, xmax, ymax] with max > min", get(e, "box"));
+    }
+    const cJSON *pl = get(root, "probes");
+    sc->nprobes = cJSON_GetArraySize(pl);
+    if (!c.bad && sc->nprobes > SPH_MAX_PROBES) {
+        char msg[64];
+        snprintf(msg, sizeof msg, "too many probes (at most %d)", SPH_MAX_PROBES);
+        fail(&c, "probes", msg, pl);
+    }
+    if (c.bad) sc->nprobes = 0;
+    for (int i = 0; i < sc->nprobes && !c.bad; i++) {
+        const cJSON *e = cJSON_GetArrayItem(pl, i);
+        item_name(&c, e, "probes", i, sc->probes[i].name);
+        probe_name_ok(&c, e, i, sc);
+        sc->probes[i].x = num(e, "x");
     }
     if (!c.bad && sc->until_steady) {
         int found = 0;
         for (int i = 0; i < sc->nprobes; i++) found |= strcmp(sc->probes[i].name, sc->steady_probe) == 0;
-        if (!found)
-            fail(&c, "run.steady.probe", "names no probe in probes",
-                 cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(rn, "steady"), "probe"));
+        if (!found) fail(&c, "run.steady.probe", "names no probe in probes", get(st, "probe"));
     }
     cJSON_Delete(root);
     return c.bad ? 2 : 0;

@@ -29,6 +29,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sph import scene as S
+
 ROOT = Path(__file__).resolve().parents[1]
 SPH = Path(os.environ.get("SPH_TEST_CORE", ROOT / "build" / "sph")).resolve()  # make test-asan: build/asan/sph
 NAMED = r"^scene\.json: [^:\n]+: .+\(got .*\)$"
@@ -188,10 +190,12 @@ def test_walls_of_more_than_4096_vertices_are_kept_whole(tmp_path: Path, weir: d
     # a floor of 5,000 vertices 0.01 m apart (= the repulsive wall spacing dx/2) samples one particle per
     # segment: as many boundary particles as the same floor given by its two end points
     dx = 0.02
-    base = {"format": "weirlab-sph-scene/1", "name": "floor", "physics": {"rho0": 1000.0, "gravity": [0, -9.81]},
-            "numerics": {"dx": dx, "boundary": "repulsive"}, "run": {"t_end": 0.001, "probe_interval": 0.001},
-            "domain": [-1, -1, 51, 1],
-            "fluid": [{"name": "w", "polygon": [[0, 0], [0.2, 0], [0.2, 0.2], [0, 0.2]], "free_surface": 0.2}]}
+    base = json.loads(json.dumps(weir))  # every key of scene.json, then the floor scene's own values
+    base.update(name="floor", domain=[-1, -1, 51, 1], inlets=[], outlets=[], probes=[],
+                fluid=[{"name": "w", "polygon": [[0, 0], [0.2, 0], [0.2, 0.2], [0, 0.2]], "velocity": [0.0, 0.0],
+                        "free_surface": 0.2}])
+    base["numerics"].update(S.PRESETS["paper"], preset="paper", dx=dx)  # repulsive walls: one line of particles
+    base["run"].update(t_end=0.001, probe_interval=0.001)
     counts = []
     for name, line in (("two", [[0.0, 0.0], [49.99, 0.0]]), ("many", [[0.01 * i, 0.0] for i in range(5000)])):
         sc = dict(base, walls=[{"name": "floor", "polyline": line}])

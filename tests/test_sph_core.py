@@ -47,20 +47,22 @@ def scene(
     num = {
         "preset": "paper", "dx": dx, "h_over_dx": 1.3, "cfl": 0.2, "kernel": "cubic_spline",
         "viscosity": "artificial", "alpha": 0.1, "beta": 0.0, "boundary": "repulsive",
-        "density": "continuity", "delta": 0.1, "integrator": "rk2", "smoothing_length": "constant",
+        "density": "continuity", "delta": 0.1, "wall_contact": 0.0, "integrator": "rk2",
+        "smoothing_length": "constant",
     }
     num.update(numerics)
     return {
         "format": "weirlab-sph-scene/1", "name": "test", "source": "tests/test_sph_core.py",
         "physics": {"rho0": RHO0, "gravity": [0.0, -G], "gamma": 7.0, "c0": 0.0, "c0_vmax": 0.0, "nu": 1e-6},
         "numerics": num,
+        "checks": {"energy_gain": 0.01, "mach": 1.0, "density_error": 0.2},
         "run": {"t_end": t_end, "snapshot_interval": snapshot_interval, "probe_interval": 0.01,
                 "until_steady": False, "steady": {"probe": probes[0][0] if probes else "head", "window": 2.0,
                                                   "tol": 0.003, "t_min": 4.0}},
         "domain": domain,
         "fluid": [{"name": "water", "polygon": fluid, "velocity": [0.0, 0.0], "free_surface": free_surface}],
         "walls": [{"name": f"wall{i}", "polyline": w} for i, w in enumerate(walls)],
-        "inlets": list(inlets), "outlets": list(outlets),
+        "inlets": [dict({"follow_level": False}, **i) for i in inlets], "outlets": list(outlets),
         "probes": [{"name": n, "x": x} for n, x in probes],
     }
 
@@ -194,10 +196,11 @@ def test_bad_scene_exits_2_naming_the_key(tmp_path: Path, path: tuple, value, ke
 
 
 def test_blow_up_stops_with_status_failed(tmp_path: Path) -> None:
-    # an absurd initial velocity (Mach 1e297): the run must stop at once, before the first step, with status
-    # failed, exit 1, the step, time, particle and a hint, and leave readable outputs
+    # an absurd initial velocity (1e5 m/s, the largest fluid[].velocity of sph/scene_keys.toml: Mach ~ 1e4):
+    # the run must stop at once, before the first step, with status failed, exit 1, the step, time, particle
+    # and a hint, and leave readable outputs
     sc = tank(0.2, 0.4, 0.02, 0.1)
-    sc["fluid"][0]["velocity"] = [1e300, 0.0]
+    sc["fluid"][0]["velocity"] = [1e5, 0.0]
     r = run(tmp_path, sc)
     summ = json.loads((tmp_path / "summary.json").read_text())
     assert r.returncode == 1 and summ["status"] == "failed", (r.returncode, summ["status"])

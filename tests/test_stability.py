@@ -49,12 +49,12 @@ def scene(fluid, free_surface, walls, domain, dx, t_end, probes=(), physics=None
     """A resolved scene (sph/SCENE.md), the paper preset, overridable per key."""
     num = {"preset": "paper", "dx": dx, "h_over_dx": 1.3, "cfl": 0.2, "kernel": "cubic_spline",
            "viscosity": "artificial", "alpha": 0.1, "beta": 0.0, "boundary": "repulsive", "density": "continuity",
-           "delta": 0.1, "integrator": "rk2", "smoothing_length": "constant"}
+           "delta": 0.1, "wall_contact": 0.0, "integrator": "rk2", "smoothing_length": "constant"}
     num.update(numerics)
     ph = {"rho0": RHO0, "gravity": [0.0, -G], "gamma": GAMMA, "c0": 0.0, "c0_vmax": 0.0, "nu": 1e-6}
     ph.update(physics or {})
     return {"format": "weirlab-sph-scene/1", "name": "stability", "source": "tests/test_stability.py",
-            "physics": ph, "numerics": num,
+            "physics": ph, "numerics": num, "checks": {"energy_gain": 0.01, "mach": 1.0, "density_error": 0.2},
             "run": {"t_end": t_end, "snapshot_interval": snapshot_interval, "probe_interval": 0.01,
                     "until_steady": False,
                     "steady": {"probe": probes[0][0], "window": 2.0, "tol": 0.003, "t_min": 4.0}},
