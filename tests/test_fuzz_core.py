@@ -33,6 +33,8 @@ from pathlib import Path
 
 import pytest
 
+from sph import scene as S
+
 ROOT = Path(__file__).resolve().parents[1]
 SPH = Path(os.environ.get("SPH_FUZZ_CORE", ROOT / "build" / "sph")).resolve()  # the cases run in their own cwd
 ASAN = "asan" in SPH.parts or "asan" in SPH.name
@@ -203,9 +205,8 @@ def _mutate_bytes(rng: random.Random, text: bytes) -> bytes:
     return bytes(b)
 
 
-SCHEMES = {"kernel": ["cubic_spline", "wendland_c2"], "viscosity": ["artificial", "laminar"],
-           "boundary": ["repulsive", "dynamic"], "density": ["continuity", "delta"],
-           "integrator": ["rk2", "symplectic"]}
+# the scheme keys and their names: the rows of sph/scene_keys.toml, whose names are sph/schemes.def's
+SCHEMES = {k.key.split(".")[1]: list(k.allowed) for k in S.JSON_KEYS if k.schemes}
 
 
 def _mild(rng: random.Random, sc: dict) -> dict:

@@ -2,6 +2,9 @@
 from __future__ import annotations
 
 import json
+import math
+import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -168,7 +171,7 @@ def test_self_crossing_detector():
 def test_help_keys_documents_every_key():
     r = _cli("scene", "--help-keys")
     assert r.returncode == 0
-    for k in S.SCHEMA:
+    for k in S.schema():  # the generic rows and the weir's section
         assert k.key in r.stdout
     assert "numerics.preset" in r.stdout and "paper | improved" in r.stdout
 
@@ -187,3 +190,197 @@ def test_dambreak_is_martin_moyce_column():
     ys = [p[1] for p in r["fluid"][0]["polygon"]]
     a = max(xs) - min(xs)
     assert max(ys) - min(ys) == pytest.approx(2 * a)  # column a x 2a (n^2 = 2)
+
+
+# ------------------------------------------------------------------------------- one table, two readers
+SPH = Path(os.environ.get("SPH_TEST_CORE", REPO / "build" / "sph")).resolve()
+OPEN = GOOD + """
+[[inlets]]
+p0 = [0.0, 0.0]
+p1 = [0.0, 0.4]
+q = 0.2
+[[outlets]]
+box = [0.9, 0.0, 1.0, 0.1]
+"""
+
+
+@pytest.fixture(scope="module")
+def resolved(tmp_path_factory) -> dict:
+    """a resolved scene.json with one item in every array (the coarse weir: fluid, walls, an inlet, an
+    outlet, a probe), and the core built"""
+    subprocess.run(["make", "-s", "-C", str(REPO), "build/sph"], check=True, capture_output=True)
+    out = tmp_path_factory.mktemp("weir") / "scene.json"
+    r = _cli("resolve", str(REPO / "sph" / "scenes" / "weir.toml"), "-o", str(out), "--set", "numerics.dx=0.08",
+             "--set", "run.t_end=0.05")
+    assert r.returncode == 0, r.stderr
+    sc = json.loads(out.read_text())
+    assert all(sc[k] for k in ("fluid", "walls", "inlets", "outlets", "probes"))
+    return sc
+
+
+def _core(tmp: Path, sc: dict) -> subprocess.CompletedProcess:
+    tmp.mkdir(parents=True, exist_ok=True)
+    (tmp / "scene.json").write_text(json.dumps(sc))
+    return subprocess.run([str(SPH), str(tmp / "scene.json"), "--quiet", "--threads", "1", "--max-steps", "1"],
+                          capture_output=True, text=True, timeout=120)
+
+
+def _concrete(key: str) -> tuple[list, str]:
+    """the first instance of a schema key in a resolved scene: (path of dict keys / indices, its name in a
+    message)"""
+    path: list = []
+    for part in key.split("."):
+        if part.endswith("[]"):
+            path += [part[:-2], 0]
+        else:
+            path.append(part)
+    return path, key.replace("[]", "[0]")
+
+
+def _parent(sc: dict, path: list):
+    node = sc
+    for p in path[:-1]:
+        node = node[p]
+    return node
+
+
+def test_the_front_end_writes_every_key_of_the_table(resolved):
+    """scene.json holds exactly the rows of sph/scene_keys.toml whose side is both or json (in their order)"""
+    def keys(node, generic: str) -> list[str]:
+        out = []
+        for k, v in node.items():
+            g = f"{generic}.{k}" if generic else k
+            out.append(g)
+            if isinstance(v, dict):
+                out += keys(v, g)
+            elif isinstance(v, list) and v and isinstance(v[0], dict):
+                out += keys(v[0], g + "[]")
+        return out
+
+    assert keys(resolved, "") == [k.key for k in S.JSON_KEYS]
+
+
+def test_the_core_requires_every_key_of_the_table(resolved, tmp_path):
+    """each key of the table, dropped from a good scene.json, is refused by the core, naming it"""
+    for i, k in enumerate(S.JSON_KEYS):
+        sc = json.loads(json.dumps(resolved))
+        path, name = _concrete(k.key)
+        del _parent(sc, path)[path[-1]]
+        r = _core(tmp_path / f"k{i}", sc)
+        assert r.returncode == 2 and r.stderr.startswith(f"scene.json: {name}: missing"), (k.key, r.stderr)
+    sc = json.loads(json.dumps(resolved))
+    sc["numerics"]["kernal"] = "cubic_spline"  # one key more than the table
+    r = _core(tmp_path / "unknown", sc)
+    assert r.returncode == 2 and r.stderr.startswith("scene.json: numerics.kernal: unknown key"), r.stderr
+
+
+def _outside(k) -> list[float]:
+    """the values just outside a row's range: the excluded lower bound itself, or the next double below /
+    above the included bound"""
+    out = []
+    if k.lo is not None and math.isfinite(k.lo):
+        out.append(k.lo if k.lo_open else math.nextafter(k.lo, -math.inf))
+    if k.hi is not None and math.isfinite(k.hi):
+        out.append(math.nextafter(k.hi, math.inf))
+    return out
+
+
+def _with(value_of_row, k, v):
+    """the value of a row with one number replaced by v (the first component; the last for an upper bound of
+    a box, so that the box stays ordered)"""
+    x = json.loads(json.dumps(value_of_row))
+    if k.type == "float":
+        return v
+    if k.type in ("vec2", "box"):
+        x[2 if k.type == "box" and v > 0 else 0] = v
+        return x
+    x[0][0] = v  # polygon, polyline: the first point's x
+    return x
+
+
+RANGED = [k for k in S.JSON_KEYS if _outside(k)]
+
+
+def test_every_ranged_key_has_a_row():
+    # the yardstick of the next test: the numbers of scene.json that have a range in the table
+    assert {"numerics.dx", "numerics.delta", "run.steady.t_min", "run.snapshot_interval", "physics.gravity",
+            "fluid[].polygon", "probes[].x", "inlets[].q"} <= {k.key for k in RANGED}
+
+
+@pytest.mark.parametrize("k", RANGED, ids=[k.key for k in RANGED])
+def test_core_and_front_end_refuse_the_same_values(resolved, tmp_path, k):
+    """a value just outside the row's range: the core refuses it naming scene.json and the key, and the front
+    end refuses it naming the scene file and the key (before the core runs)"""
+    toml = _write(tmp_path, OPEN)
+    good = S.load(toml)  # the validated scene file (defaults filled in)
+    for j, v in enumerate(_outside(k)):
+        sc = json.loads(json.dumps(resolved))
+        path, name = _concrete(k.key)
+        _parent(sc, path)[path[-1]] = _with(_parent(sc, path)[path[-1]], k, v)
+        r = _core(tmp_path / f"core{j}", sc)
+        assert r.returncode == 2 and r.stderr.startswith(f"scene.json: {name}: "), (k.key, v, r.stderr)
+        assert not (tmp_path / f"core{j}" / "log.txt").exists()
+        # the front end, the same value in the scene file (a --set override of the user's TOML)
+        base = _parent(good, path).get(path[-1])
+        if base is None:  # computed during resolution (domain, free_surface, normal, polygon): the resolved one
+            base = _parent(S.resolve(S.load(toml), toml), path)[path[-1]]
+        if k.key == "fluid[].polygon":
+            base = [list(p) for p in base]
+        ov = ".".join(str(p) for p in path) + "=" + _toml(_with(base, k, v))
+        with pytest.raises(S.SceneError) as e:
+            S.resolve(S.load(toml, [ov]), toml)
+        assert str(e.value).startswith(f"{toml}: {name}: "), (ov, str(e.value))
+
+
+def _toml(v) -> str:
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml(e) for e in v) + "]"
+    return repr(float(v))
+
+
+SCHEME_LINE = re.compile(r'^SCHEME\((\w+), *\w+, *"([^"]+)", *\w+\)')
+
+
+def test_every_scheme_of_schemes_def_is_a_valid_scene_value(tmp_path):
+    """each entry of sph/schemes.def (read here with its own pattern) is accepted by the front end for its
+    group's key, and the scene.json it resolves to carries it"""
+    entries = [m.groups() for m in map(SCHEME_LINE.match, (REPO / "sph" / "schemes.def").read_text().splitlines())
+               if m]
+    assert len(entries) >= 11 and {g for g, _ in entries} == {
+        "KERNEL", "VISCOSITY", "BOUNDARY", "DENSITY", "INTEGRATOR", "SMOOTHING"}
+    key_of = {k.schemes: k.key for k in S.SCHEMA if k.schemes}
+    f = _write(tmp_path, GOOD)
+    for group, name in entries:
+        key = key_of[group]
+        r = S.resolve(S.load(f, [f'{key}="{name}"']), f)
+        assert r["numerics"][key.split(".")[1]] == name, (group, name)
+
+
+def test_a_scheme_added_to_schemes_def_needs_no_python_edit(tmp_path):
+    """a new SCHEME line makes its name an allowed value of its group's key (the table reads the file)"""
+    from sph import schema
+
+    d = tmp_path / "schemes.def"
+    d.write_text((REPO / "sph" / "schemes.def").read_text()
+                 + 'SCHEME(KERNEL, KERNEL_WENDLAND_C4, "wendland_c4", wendland4)\n')
+    rows, _ = schema.read_keys(schema.SCENE_KEYS, scheme_path=d)
+    kernel = next(k for k in rows if k.key == "numerics.kernel")
+    assert kernel.allowed[-1] == "wendland_c4" and set(S._BY_KEY["numerics.kernel"].allowed) < set(kernel.allowed)
+
+
+def test_the_generic_scene_does_not_import_the_weir():
+    """layers import downwards: schema.py imports nothing of the package, scene.py nothing of weir.py"""
+    import ast
+
+    def imports(name: str) -> set[str]:
+        tree = ast.parse((REPO / "sph" / name).read_text())
+        out = set()
+        for n in ast.walk(tree):
+            if isinstance(n, ast.ImportFrom):
+                out.add("." * n.level + (n.module or "") + ":" + ",".join(a.name for a in n.names))
+            elif isinstance(n, ast.Import):
+                out |= {a.name for a in n.names}
+        return out
+
+    assert not any("weir" in i for i in imports("scene.py")), imports("scene.py")
+    assert not any(i.startswith(".") or i.startswith("sph") for i in imports("schema.py")), imports("schema.py")

@@ -135,11 +135,11 @@ def real_scenes() -> dict[str, dict]:
 def schema_paths(scene: dict) -> list[str]:
     """Concrete dotted paths for the schema keys that apply to this scene (``fluid[]`` -> ``fluid.0``,
     ``*`` -> an existing name or a new one)."""
-    from sph.scene import SCHEMA  # noqa: PLC0415
+    from sph.scene import schema  # noqa: PLC0415 - the generic rows and the weir section's
 
     weir = "weir" in scene
     out = []
-    for k in SCHEMA:
+    for k in schema():
         top = k.key.split(".")[0].split("[")[0]
         if weir and top in ("fluid", "walls", "inlets", "outlets"):
             continue
@@ -273,9 +273,9 @@ def _structural(d: dict, rng: random.Random) -> str:
 def _edge_value(d: dict, rng: random.Random) -> tuple[str, float]:
     """A schema key with a range and a value at its edges (lo, hi, a hair inside or outside) or
     log-uniformly inside it; ('', 0) if the scene has no such key."""
-    from sph.scene import SCHEMA  # noqa: PLC0415
+    from sph.scene import schema  # noqa: PLC0415 - the generic rows and the weir section's
 
-    keys = {k.key.replace("[]", ".0"): k for k in SCHEMA if k.type == "float" and (k.lo is not None or k.hi is not None)}
+    keys = {k.key.replace("[]", ".0"): k for k in schema() if k.type == "float" and (k.lo is not None or k.hi is not None)}
     paths = [p for p in schema_paths(d) if p in keys]
     if not paths:
         return "", 0.0
