@@ -52,7 +52,7 @@ setup: .venv/.installed  ## install what is missing (Debian packages, .venv); id
 
 build: build/sph $(C_TESTS)  ## build the SPH core (build/sph, with build/scene_keys.h from sph/scene_keys.toml) and its C unit tests
 
-$(GEN_HDR): sph/scene_keys.toml sph/schema.py sph/schemes.def sph/sph.h
+$(GEN_HDR): sph/scene_keys.toml sph/schema.py sph/schemes.def sph/sph.h sph/run.h
 	@mkdir -p build
 	python3 sph/schema.py c-header sph/scene_keys.toml -o $@
 

@@ -135,8 +135,8 @@ def main(argv: list[str] | None = None) -> int:
     return 1  # pragma: no cover
 
 
-MAX_THREADS = 1024
-MAX_SCENE_PATH = 4032  # [bytes] longest RUN/scene.json path the core accepts
+MAX_THREADS = int(_scene.CORE_LIMITS["SPH_MAX_THREADS"])  # the core's --threads limit
+MAX_SCENE_PATH = int(_scene.CORE_LIMITS["SPH_MAX_PATH"]) - 64  # [bytes] longest RUN/scene.json path the core accepts (run.c keeps 64 for the output names)
 
 
 def _steps(v: str) -> int:

@@ -31,7 +31,7 @@ from .schema import Key
 
 _ROWS, _TABLES = _schema.read_keys(_schema.SCENE_KEYS)
 FORMAT: str = _TABLES["format"]
-CORE_LIMITS = _schema.core_limits()  # the SPH_MAX_* constants of sph/sph.h
+CORE_LIMITS = _schema.core_limits()  # the SPH_MAX_* constants of sph/sph.h and sph/run.h
 MAX_PROBES = int(CORE_LIMITS["SPH_MAX_PROBES"])  # probes.csv columns of probes
 MAX_NAME = int(CORE_LIMITS["SPH_MAX_NAME"]) - 1  # longest name the core keeps
 COORD_MAX = CORE_LIMITS["SPH_MAX_COORD"]  # [m] |coordinate| limit of every point, level and station

@@ -6,7 +6,7 @@ core's table (``python3 sph/schema.py c-header sph/scene_keys.toml -o build/scen
 
 - :func:`read_keys` -- a key table (``sph/scene_keys.toml``, ``sph/weir_keys.toml``): one :class:`Key` a row.
 - :func:`schemes` -- the scheme names of ``sph/schemes.def`` by group (``KERNEL``: ``("cubic_spline", ...)``).
-- :func:`core_limits` -- the ``SPH_MAX_*`` constants of ``sph/sph.h`` (``SPH_MAX_PROBES``: 16, ...).
+- :func:`core_limits` -- the ``SPH_MAX_*`` constants of ``sph/sph.h``, ``sph/run.h`` (``SPH_MAX_PROBES``: 16, ...).
 - :func:`c_header` -- the X-macro list ``SCENE_KEY(...)`` of the rows of scene.json, for ``sph/scene.c``.
 
 The format of a key table is documented in ``sph/scene_keys.toml`` itself and in sph/SCENE.md.
@@ -27,6 +27,7 @@ HERE = Path(__file__).resolve().parent
 SCENE_KEYS = HERE / "scene_keys.toml"
 SCHEMES_DEF = HERE / "schemes.def"
 SPH_H = HERE / "sph.h"
+CORE_HEADERS = (SPH_H, HERE / "run.h")  # where the core's SPH_MAX_* limits are defined
 
 TYPES = ("str", "float", "bool", "vec2", "box", "polygon", "polyline", "table", "tables", "pairs")
 NEEDS = ("default", "required", "auto", "preset", "optional")
@@ -137,13 +138,14 @@ def _eval(node: ast.AST) -> float:
     raise ValueError("not a constant expression")
 
 
-def core_limits(path: str | os.PathLike = SPH_H) -> dict[str, float]:
-    """The core's limits: every ``#define SPH_MAX_NAME VALUE`` of sph.h whose value is a number."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise SchemaError(f"{path}: cannot read the core's limits ({e.strerror or e})") from None
+def core_limits(paths: tuple[str | os.PathLike, ...] = CORE_HEADERS) -> dict[str, float]:
+    """The core's limits: every ``#define SPH_MAX_NAME VALUE`` of the headers whose value is a number."""
+    text = ""
+    for path in map(Path, paths):
+        try:
+            text += path.read_text() + "\n"
+        except OSError as e:
+            raise SchemaError(f"{path}: cannot read the core's limits ({e.strerror or e})") from None
     out: dict[str, float] = {}
     for line in text.splitlines():
         m = _DEFINE.match(line.strip())
@@ -172,7 +174,7 @@ def _bound(path: Path, key: str, which: str, v: Any, limits: dict[str, float]) -
 
 
 def read_keys(path: str | os.PathLike, scheme_path: str | os.PathLike = SCHEMES_DEF,
-              limits_path: str | os.PathLike = SPH_H) -> tuple[tuple[Key, ...], dict[str, Any]]:
+              limits_paths: tuple[str | os.PathLike, ...] = CORE_HEADERS) -> tuple[tuple[Key, ...], dict[str, Any]]:
     """The rows of a key table and its other top-level tables (``preset``, ``format``), checked: a row
     that does not follow the format raises SchemaError naming the file and key."""
     path = Path(path)
@@ -181,7 +183,7 @@ def read_keys(path: str | os.PathLike, scheme_path: str | os.PathLike = SCHEMES_
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise SchemaError(f"{path}: cannot read the key table ({e})") from None
     groups = schemes(scheme_path)
-    limits = core_limits(limits_path)
+    limits = core_limits(limits_paths)
     rows = []
     seen = set()
     for i, r in enumerate(data.pop("key", [])):
