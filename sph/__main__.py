@@ -33,6 +33,7 @@ from weirlab.settle import settle
 
 from . import scene as _scene
 from .scene import REPO, SceneError
+from .weir import resolve_case
 
 CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))  # the C core (make build/sph); SPH_CORE overrides
 SCENES = Path(__file__).resolve().parent / "scenes"
@@ -138,8 +139,8 @@ def main(argv: list[str] | None = None) -> int:
     return 1  # pragma: no cover
 
 
-MAX_THREADS = 1024
-MAX_SCENE_PATH = 4032  # [bytes] longest RUN/scene.json path the core accepts
+MAX_THREADS = int(_scene.CORE_LIMITS["SPH_MAX_THREADS"])  # the core's --threads limit
+MAX_SCENE_PATH = int(_scene.CORE_LIMITS["SPH_MAX_PATH"]) - 64  # [bytes] longest RUN/scene.json path the core accepts (run.c keeps 64 for the output names)
 
 
 def _steps(v: str) -> int:
@@ -444,8 +445,6 @@ def _weir(a: argparse.Namespace) -> int:
     if "weir" not in sc:
         raise SceneError(a.scene, "weir", "missing table [weir]: not a weir scene")
     w = sc["weir"]
-    from .weir import resolve_case  # noqa: PLC0415
-
     Q, z, case = resolve_case(w, a.scene)
     c = w.get("cases", {}).get(case, {})
     is_case = bool(case) and abs(c.get("Q", -1) - Q) < 1e-12 and abs(c.get("z", -1) - z) < 1e-12
