@@ -18,7 +18,8 @@ CC      ?= gcc
 CFLAGS  ?= -std=c99 -O3 -march=native -Wall -Wextra -pedantic -fopenmp
 LDLIBS  := -lcjson -lm
 SPH_SRC := $(filter-out sph/main.c,$(wildcard sph/*.c))
-SPH_HDR := $(wildcard sph/*.h)
+SPH_HDR := $(wildcard sph/*.h) sph/schemes.def build/gen/schemes_combos.h
+GEN_INC := -Isph -Ibuild/gen   # build/gen/schemes_combos.h: the pair-loop instantiations derived from sph/schemes.def
 C_TESTS := $(patsubst tests/c/%.c,build/%,$(wildcard tests/c/test_*.c))
 # the core and the C tests under AddressSanitizer + UndefinedBehaviorSanitizer (+ float-cast-overflow, which
 # -fsanitize=undefined leaves out); the first finding aborts (-fno-sanitize-recover)
@@ -49,13 +50,17 @@ setup: .venv/.installed  ## install what is missing (Debian packages, .venv); id
 
 build: build/sph $(C_TESTS)  ## build the SPH core (build/sph) and its C unit tests
 
+build/gen/schemes_combos.h: sph/schemes.def sph/schemes_combos.awk
+	@mkdir -p build/gen
+	awk -f sph/schemes_combos.awk sph/schemes.def > $@.tmp && mv $@.tmp $@
+
 build/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
 	@mkdir -p build
-	$(CC) $(CFLAGS) -o $@ sph/main.c $(SPH_SRC) $(LDLIBS)
+	$(CC) $(CFLAGS) $(GEN_INC) -o $@ sph/main.c $(SPH_SRC) $(LDLIBS)
 
 build/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
 	@mkdir -p build
-	$(CC) $(CFLAGS) -Isph -o $@ $< $(SPH_SRC) $(LDLIBS)
+	$(CC) $(CFLAGS) -Isph $(GEN_INC) -o $@ $< $(SPH_SRC) $(LDLIBS)
 
 test: build .venv/.installed  ## all fast tests: C unit tests (plain and under ASan + UBSan), then pytest (what CI runs)
 	@$(MAKE) --no-print-directory test-c
@@ -73,11 +78,11 @@ fuzz: build .venv/.installed  ## every fuzz test: the fast slices and the full r
 
 build/asan/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
 	@mkdir -p build/asan
-	$(CC) $(ASAN_CFLAGS) -o $@ sph/main.c $(SPH_SRC) $(LDLIBS)
+	$(CC) $(ASAN_CFLAGS) $(GEN_INC) -o $@ sph/main.c $(SPH_SRC) $(LDLIBS)
 
 build/asan/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) | .venv/.installed
 	@mkdir -p build/asan
-	$(CC) $(ASAN_CFLAGS) -Isph -o $@ $< $(SPH_SRC) $(LDLIBS)
+	$(CC) $(ASAN_CFLAGS) -Isph $(GEN_INC) -o $@ $< $(SPH_SRC) $(LDLIBS)
 
 test-asan-c: $(ASAN_TESTS)  ## the C unit tests under ASan + UBSan (+ float-cast-overflow): the fast part of test-asan
 	@set -e; for t in $(ASAN_TESTS); do echo "== $$t"; $(ASAN_ENV) $$t; done

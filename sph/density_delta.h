@@ -3,23 +3,27 @@
  * with V_j = m_j / rho_j and r_ji . grad_i W_ij = -F r2. The hydrostatic part rho^H (Fourtakas et al. 2019,
  * as in DualSPHysics) is removed so still water keeps its hydrostatic density gradient:
  * rho_j^H - rho_i^H = rho0 [ (1 + rho0 g (y_i - y_j) / B)^(1/gamma) - 1 ], linearised here as
- * rho0^2 g (y_i - y_j) / (gamma B) = rho0 g (y_i - y_j) / c0^2 (|g| [m/s^2], y up). */
-#ifndef SPH_DENSITY_DELTA_H
+ * rho0^2 g (y_i - y_j) / (gamma B) = rho0 g (y_i - y_j) / c0^2 (|g| [m/s^2], y up). Hooks: schemes.h. */
+#if defined(SCHEME_HEADERS) && !defined(SPH_DENSITY_DELTA_H)
 #define SPH_DENSITY_DELTA_H
 
-/* dcoef = 2 delta h c0 [m^2/s]; gc2 = rho0 |g| / c0^2 [kg/m^4]; dy = y_i - y_j [m] */
-static inline double delta_term(double dcoef, double rhoi, double rhoj, double gc2, double dy, double F,
-                                double r2, double eta2, double mj)
+/* the diffusion of the pair per unit volume of the other particle [kg/m^3/s per m^2/m^2]: dcoef = 2 delta h c0
+ * [m^2/s]; gc2 = rho0 |g| / c0^2 [kg/m^4]; dy = y_i - y_j [m]; ieta = 1 / (r2 + eta^2) */
+static inline double delta_diffusion(double dcoef, double rhoi, double rhoj, double gc2, double dy, double F,
+                                     double r2, double ieta)
 {
-    const double drho = (rhoj - rhoi) - gc2 * dy;
-    return dcoef * drho * (-F * r2) / (r2 + eta2) * mj / rhoj;
+    return dcoef * ((rhoj - rhoi) - gc2 * dy) * (-F * r2) * ieta;
 }
 
-/* the same with ieta = 1/(r2 + eta2) and the volume Vj = m_j / rho_j given */
-static inline double delta_term_v(double dcoef, double rhoi, double rhoj, double gc2, double dy, double F,
-                                  double r2, double ieta, double Vj)
+/* Eq. 9 plus the diffusion, antisymmetric in i, j: i gets base V_j, j gets -base V_i */
+static inline void delta_pair(const PairCtx *k, double F, double vr, double mi, double mj, double rhoi,
+                              double rhoj, double irhoj, double Vi, double dy, double r2, double ieta, double *di,
+                              double *dj)
 {
-    return dcoef * ((rhoj - rhoi) - gc2 * dy) * (-F * r2) * ieta * Vj;
+    continuity_pair(k, F, vr, mi, mj, rhoi, rhoj, irhoj, Vi, dy, r2, ieta, di, dj); /* Eq. 9 */
+    const double base = delta_diffusion(k->dcoef, rhoi, rhoj, k->gc2, dy, F, r2, ieta);
+    *di += base * mj * irhoj; /* Molteni & Colagrossi (2009) */
+    *dj -= base * Vi;
 }
 
 #endif

@@ -6,48 +6,22 @@
 #include <math.h>
 
 #include "sph.h"
-#include "kernel_cubic_spline.h"
-#include "kernel_wendland_c2.h"
-#include "visc_artificial.h"
-#include "visc_laminar.h"
-#include "boundary_repulsive.h"
-#include "boundary_dynamic.h"
-#include "density_continuity.h"
-#include "density_delta.h"
 
-/* Tait equation of state, Eq. 7: p = B ((rho/rho0)^gamma - 1), B from Eq. 8 */
-double eos_pressure(double rho, double rho0, double B, double gamma)
-{
-    return B * (pow(rho / rho0, gamma) - 1.0);
-}
-
-/* Eq. 7 inverted: rho = rho0 (1 + p/B)^(1/gamma) */
-double eos_density(double p, double rho0, double B, double gamma)
-{
-    return rho0 * pow(1.0 + p / B, 1.0 / gamma);
-}
-
-/* p, p/rho^2, 1/rho and c of the particles [i0, i1) */
+/* p, p/rho^2, 1/rho and c of the particles [i0, i1) (eos.h, Eqs. 7-8) */
 static void eos_range(Sim *s, int i0, int i1)
 {
     Particles *P = &s->P;
     const double rho0 = s->sc.rho0, B = s->B, c0 = s->c0, gam = s->sc.gamma;
     const int seven = gam == 7.0;
     for (int i = i0; i < i1; i++) {
-        const double r = P->rho[i], x = r / rho0;
-        double xg;
-        if (seven) {
-            const double x2 = x * x, x3 = x2 * x;
-            xg = x3 * x3 * x; /* (rho/rho0)^7 */
-        } else {
-            xg = pow(x, gam);
-        }
-        const double p = B * (xg - 1.0);       /* Eq. 7 */
+        const double r = P->rho[i];
+        double p, c;
+        eos_state(r, rho0, B, c0, gam, seven, &p, &c);
         P->p[i] = p;
         const double ir = 1.0 / r;
         P->irho[i] = ir;
         P->pr2[i] = p * ir * ir;
-        P->c[i] = c0 * sqrt(xg / x);           /* c = c0 (rho/rho0)^((gamma-1)/2), from dp/drho */
+        P->c[i] = c;
     }
 }
 
@@ -81,13 +55,12 @@ static inline double inv_sqrt(double x)
 
 double sph_inv_sqrt(double x) { return inv_sqrt(x); }
 
-/* constants and arrays of one force evaluation */
-typedef struct {
-    double h, invh, h2x4, eta2, alpha, beta, nu4, dcoef, gc2, D, r02, inv;
-    const double *X, *Y, *VX, *VY, *RHO, *PR2, *C, *MS, *REP, *IRHO, *CELLD;
-    const int *cell;
-    const CellList *cl;
-} PairCtx;
+/* the pressure part of Eq. 10 for the pair, symmetric in i, j: (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) F, so that
+ * a_i -= m_j pij r_ij and a_j += m_i pij r_ij */
+static inline double momentum_pair(double pr2i, double pr2j, double Pi, double F)
+{
+    return (pr2i + pr2j + Pi) * F;
+}
 
 static void make_ctx(Sim *s, PairCtx *k)
 {
@@ -110,52 +83,34 @@ static void make_ctx(Sim *s, PairCtx *k)
     k->inv = 1.0 / s->cl.size;
 }
 
-#define FL_F cubic_F3
-#define FL_SUFFIX cubic
-#define FL_LAMINAR 0
-#define FL_DELTA 0
-#include "forces_instance.h"
-#define FL_SUFFIX cubic_delta
-#define FL_LAMINAR 0
-#define FL_DELTA 1
-#include "forces_instance.h"
-#define FL_SUFFIX cubic_lam
-#define FL_LAMINAR 1
-#define FL_DELTA 0
-#include "forces_instance.h"
-#define FL_SUFFIX cubic_lam_delta
-#define FL_LAMINAR 1
-#define FL_DELTA 1
-#include "forces_instance.h"
-#undef FL_F
-#define FL_F wendland_F3
-#define FL_SUFFIX wend
-#define FL_LAMINAR 0
-#define FL_DELTA 0
-#include "forces_instance.h"
-#define FL_SUFFIX wend_delta
-#define FL_LAMINAR 0
-#define FL_DELTA 1
-#include "forces_instance.h"
-#define FL_SUFFIX wend_lam
-#define FL_LAMINAR 1
-#define FL_DELTA 0
-#include "forces_instance.h"
-#define FL_SUFFIX wend_lam_delta
-#define FL_LAMINAR 1
-#define FL_DELTA 1
-#include "forces_instance.h"
+/* one symmetric and one gather loop per kernel x viscosity x boundary x density of schemes.def: the Makefile
+ * writes the combinations to build/gen/schemes_combos.h, each a block that defines FL_K, FL_V, FL_B, FL_D
+ * (the prefixes), FL_KE, FL_VE, FL_BE, FL_DE (the enums) and includes FL_TEMPLATE */
+#define FL_TEMPLATE "forces_instance.h"
+#include "schemes_combos.h"
+#undef FL_TEMPLATE
 
-typedef void (*ForceFn)(Sim *, const PairCtx *);
-/* [kernel][laminar][delta] */
-static const ForceFn GATHER[2][2][2] = {
-    {{forces_cubic, forces_cubic_delta}, {forces_cubic_lam, forces_cubic_lam_delta}},
-    {{forces_wend, forces_wend_delta}, {forces_wend_lam, forces_wend_lam_delta}},
+typedef struct {
+    KernelKind k;
+    ViscKind v;
+    BoundaryKind b;
+    DensityKind d;
+    ForceFn sym, gather;
+} ForceEntry;
+static const ForceEntry FORCE_FNS[] = {
+#define FL_TEMPLATE "forces_table.h"
+#include "schemes_combos.h"
+#undef FL_TEMPLATE
 };
-static const ForceFn SYMMETRIC[2][2][2] = {
-    {{sym_cubic, sym_cubic_delta}, {sym_cubic_lam, sym_cubic_lam_delta}},
-    {{sym_wend, sym_wend_delta}, {sym_wend_lam, sym_wend_lam_delta}},
-};
+
+ForceFn forces_loop_fn(KernelKind kern, ViscKind visc, BoundaryKind bnd, DensityKind dens, int symmetric)
+{
+    for (size_t e = 0; e < sizeof FORCE_FNS / sizeof FORCE_FNS[0]; e++) {
+        const ForceEntry *f = &FORCE_FNS[e];
+        if (f->k == kern && f->v == visc && f->b == bnd && f->d == dens) return symmetric ? f->sym : f->gather;
+    }
+    return NULL;
+}
 
 /* derivatives at the current state: a (Eq. 10 + body force), d rho/dt (Eq. 9 [+ delta]), max |mu|;
  * symmetric = 1: each pair once (default), 0: gather loop (each pair from both sides; tests compare them) */
@@ -165,7 +120,7 @@ void forces_compute_mode(Sim *s, int symmetric)
     particles_pad(&s->P, s->sc.rho0);
     PairCtx k;
     make_ctx(s, &k);
-    const int kern = s->sc.kernel, lam = s->sc.visc == VISC_LAMINAR, del = s->sc.density == DENSITY_DELTA;
+    const ForceFn fn = forces_loop_fn(s->sc.kernel, s->sc.visc, s->sc.boundary, s->sc.density, symmetric);
     if (symmetric) {
         const int nt = omp_get_max_threads();
         if (s->tbuf_cap != s->P.cap || s->tbuf_threads < nt) { /* grows with the particle capacity only */
@@ -173,11 +128,11 @@ void forces_compute_mode(Sim *s, int symmetric)
             s->tbuf = sph_alloc(sizeof(double) * 4 * (size_t)s->P.cap * (size_t)nt, "the pair accumulators");
             s->tbuf_cap = s->P.cap, s->tbuf_threads = nt;
         }
-        SYMMETRIC[kern][lam][del](s, &k); /* EOS, pairs, sums and body force in one parallel region */
+        fn(s, &k);                        /* EOS, pairs, sums and body force in one parallel region */
         contact_forces(s);                /* the wall geometry at short range (boundary_contact.h) */
     } else {
         eos_update(s);
-        GATHER[kern][lam][del](s, &k);
+        fn(s, &k);
         Particles *P = &s->P;
         const int n = P->n;
         const double gx = s->sc.g[0], gy = s->sc.g[1];

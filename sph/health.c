@@ -1,5 +1,5 @@
-/* health.c: physical checks of a running simulation (the contract is in sph/SCENE.md, "Health
- * checks"). run.c calls health_check at every probe row with that row's Diagnostics; the per-step checks
+/* health.c: whole-fluid diagnostics and the physical checks of a running simulation (the contract is in
+ * sph/SCENE.md, "Health checks"). run.c calls health_check at every probe row with that row's Diagnostics; the per-step checks
  * (non-finite state, zero time step, a fluid particle through a wall) live in integrator.c and walls.c.
  *
  *  energy (stop)  closed scenes only (no inlet, no outlet): the total energy E = kinetic + potential +
@@ -18,14 +18,37 @@
 
 #include "sph.h"
 
-/* Internal energy per unit mass of the Tait fluid, e(rho) = int_rho0^rho p(r) / r^2 dr with
- * p = B ((r/rho0)^gamma - 1) (Eq. 7): e = B/rho0 [((rho/rho0)^(gamma-1) - 1) / (gamma-1) + rho0/rho - 1]
- * (gamma = 1: B/rho0 [ln(rho/rho0) + rho0/rho - 1]). e >= 0, e(rho0) = 0. [J/kg] */
-double tait_energy(double rho, double rho0, double B, double gamma)
+/* Whole-fluid diagnostics at one instant: kinetic, potential (from the datum z_ref), Tait internal (eos.h) and
+ * wall energy, the fastest particle and the largest density error. */
+void sim_diagnostics(const Sim *s, Diagnostics *d)
 {
-    const double a = rho / rho0;
-    if (fabs(gamma - 1.0) < 1e-12) return B / rho0 * (log(a) + 1.0 / a - 1.0);
-    return B / rho0 * ((pow(a, gamma - 1.0) - 1.0) / (gamma - 1.0) + 1.0 / a - 1.0);
+    const Particles *P = &s->P;
+    const double rho0 = s->sc.rho0, m = s->mass;
+    const double gx = s->sc.g[0], gy = s->sc.g[1];
+    const int wall_internal = boundary_wall_rho(s->sc.boundary) != NULL; /* wall densities evolve */
+    int nf = 0, iv = -1, ir = -1;
+    double ek = 0.0, ep = 0.0, ei = 0.0, v2 = -1.0, re = -1.0;
+    for (int i = 0; i < P->n; i++) {
+        const int k = P->kind[i];
+        if (k == KIND_FLUID) {
+            nf++;
+            const double w2 = P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i];
+            ek += 0.5 * m * w2;
+            ep += m * (-(gx * P->x[i] + gy * P->y[i]) - s->gnorm * s->z_ref); /* m |g| (z - z_ref) */
+            const double e = fabs(P->rho[i] / rho0 - 1.0);
+            if (w2 > v2) v2 = w2, iv = i;
+            if (e > re) re = e, ir = i;
+        }
+        /* internal energy wherever the density evolves: fluid, and wall particles whose density evolves
+         * (fixed, so their share of the pair work is stored there; dynamic walls, Crespo et al. 2007) */
+        if (k == KIND_FLUID || (k == KIND_BOUNDARY && P->rep[i] == 0.0 && wall_internal))
+            ei += m * tait_energy(P->rho[i], rho0, s->B, s->sc.gamma); /* eos.h */
+    }
+    ei += boundary_energy(s); /* what the walls store beyond that (e.g. Lennard-Jones, boundary_repulsive.h) */
+    ei += contact_energy(s); /* the wall-contact potential (boundary_contact.h) */
+    d->nfluid = nf, d->ekin = ek, d->energy = ek + ep + ei;
+    d->vmax = nf ? sqrt(v2) : 0.0, d->rho_err = nf ? re : 0.0;
+    d->ivmax = iv, d->irho = ir;
 }
 
 void health_init(Sim *s)

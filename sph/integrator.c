@@ -9,7 +9,6 @@
 #include <math.h>
 
 #include "sph.h"
-#include "boundary_dynamic.h"
 
 double sim_timestep(Sim *s)
 {
@@ -28,7 +27,8 @@ double sim_timestep(Sim *s)
     double dt = h / (fmax(cmax, s->c0) + mumax);                /* Courant + viscous, Monaghan (1992) */
     if (a2max > 0) dt = fmin(dt, sqrt(h / sqrt(a2max)));        /* body force */
     dt *= s->sc.cfl;
-    if (s->sc.visc == VISC_LAMINAR && s->sc.nu > 0) dt = fmin(dt, 0.125 * h * h / s->sc.nu);
+    const double vdt = visc_dt(s);                              /* the viscosity's own limit */
+    if (isfinite(vdt)) dt = fmin(dt, vdt);
     const double margin = s->cl.size - 2.0 * h;                 /* [m] */
     if (v2max > 0) dt = fmin(dt, 0.4 * margin / sqrt(v2max));
     return dt;
@@ -41,6 +41,7 @@ static int advance(Sim *s, double f, int save)
     Particles *P = &s->P;
     const int n = P->n;
     const double rho0 = s->sc.rho0;
+    const WallRhoFn wall_rho = boundary_wall_rho(s->sc.boundary); /* NULL: wall densities are fixed */
     int bad = 0;
 #pragma omp parallel for schedule(static) reduction(| : bad)
     for (int i = 0; i < n; i++) {
@@ -62,8 +63,8 @@ static int advance(Sim *s, double f, int save)
         } else if (k == KIND_BUFFER) {
             P->x[i] = P->x0[i] + f * P->vx[i];
             P->y[i] = P->y0[i] + f * P->vy[i];
-        } else if (k == KIND_BOUNDARY && s->sc.boundary == BOUNDARY_DYNAMIC) {
-            P->rho[i] = dynamic_boundary_clamp(P->rho0s[i] + f * P->drho[i], rho0);
+        } else if (k == KIND_BOUNDARY && wall_rho) {
+            P->rho[i] = wall_rho(P->rho0s[i] + f * P->drho[i], rho0);
             bad |= !isfinite(P->rho[i]);
         }
     }
@@ -108,7 +109,7 @@ static int dt_ok(const Sim *s, double dt)
     return isfinite(dt) && dt > 1e-9 * s->h / s->c0;
 }
 
-static int step_rk2(Sim *s)
+static int rk2_step(Sim *s)
 {
     Particles *P = &s->P;
     forces_compute(s);             /* derivatives at t_n */
@@ -126,13 +127,13 @@ static int step_rk2(Sim *s)
     return 0;
 }
 
-static int step_symplectic(Sim *s)
+static int symplectic_step(Sim *s)
 {
     Particles *P = &s->P;
     const int n = P->n;
     const double rho0 = s->sc.rho0;
     const double dtp = s->dt;      /* previous step (0 at the start) */
-    const int dyn = s->sc.boundary == BOUNDARY_DYNAMIC;
+    const WallRhoFn wall_rho = boundary_wall_rho(s->sc.boundary); /* NULL: wall densities are fixed */
     /* stored: x^n, v^{n-1/2}, rho^{n-1/2}, a^{n-1}: predict v^n, rho^n for the velocity-dependent terms */
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
@@ -142,8 +143,8 @@ static int step_symplectic(Sim *s)
             P->vx[i] += 0.5 * dtp * P->ax[i];
             P->vy[i] += 0.5 * dtp * P->ay[i];
             P->rho[i] += 0.5 * dtp * P->drho[i];
-        } else if (dyn && P->kind[i] == KIND_BOUNDARY) {
-            P->rho[i] = dynamic_boundary_clamp(P->rho[i] + 0.5 * dtp * P->drho[i], rho0);
+        } else if (wall_rho && P->kind[i] == KIND_BOUNDARY) {
+            P->rho[i] = wall_rho(P->rho[i] + 0.5 * dtp * P->drho[i], rho0);
         }
     }
     forces_compute(s);             /* a^n, D^n */
@@ -165,12 +166,23 @@ static int step_symplectic(Sim *s)
         } else if (k == KIND_BUFFER) {
             P->x[i] += dt * P->vx[i];
             P->y[i] += dt * P->vy[i];
-        } else if (dyn && k == KIND_BOUNDARY) {
-            P->rho[i] = dynamic_boundary_clamp(P->rho0s[i] + f * P->drho[i], rho0);
+        } else if (wall_rho && k == KIND_BOUNDARY) {
+            P->rho[i] = wall_rho(P->rho0s[i] + f * P->drho[i], rho0);
         }
     }
     if (bad) return first_bad(P) + 1;
     s->dt = dt;
+    return 0;
+}
+
+/* one step of the integrator the scene chose (schemes.def) */
+int integrator_step(Sim *s)
+{
+    switch (s->sc.integrator) {
+#define SCHEME(G, E, N, P) SCHEME_ONLY(G, INTEGRATOR, case E: return P##_step(s);)
+#include "schemes.def"
+#undef SCHEME
+    }
     return 0;
 }
 
@@ -180,7 +192,7 @@ int sim_step(Sim *s)
     int nf = 0;
     const Particles *P = &s->P;
     for (int i = 0; i < P->n; i++) nf += P->kind[i] == KIND_FLUID;
-    int r = s->sc.integrator == INTEGRATOR_SYMPLECTIC ? step_symplectic(s) : step_rk2(s);
+    int r = integrator_step(s);
     if (r) {
         s->fail.kind = FAIL_NONFINITE;
         s->fail.index = r - 1;

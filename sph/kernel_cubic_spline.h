@@ -4,7 +4,7 @@
  *                                                     integrates to 29/14 and jumps at q = 1: tests/c/test_kernel.c)
  * W = 0                             for q >= 2,      alpha_d = 15 / (7 pi h^2) in 2D.
  * Branch-free forms (selects) so that the neighbour loop vectorises. */
-#ifndef SPH_KERNEL_CUBIC_SPLINE_H
+#if defined(SCHEME_HEADERS) && !defined(SPH_KERNEL_CUBIC_SPLINE_H)
 #define SPH_KERNEL_CUBIC_SPLINE_H
 
 #define CUBIC_ALPHA_2D 0.68209261325098810 /* 15 / (7 pi) [-] */

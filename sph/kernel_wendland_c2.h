@@ -2,7 +2,7 @@
  * W = alpha_d (1 - q/2)^4 (2 q + 1) for 0 <= q < 2, alpha_d = 7 / (4 pi h^2).
  * dW/dq = -5 alpha_d q (1 - q/2)^3. Smooth, positive Fourier transform: no pairing instability, the
  * better choice for long weir runs. */
-#ifndef SPH_KERNEL_WENDLAND_C2_H
+#if defined(SCHEME_HEADERS) && !defined(SPH_KERNEL_WENDLAND_C2_H)
 #define SPH_KERNEL_WENDLAND_C2_H
 
 #define WENDLAND_ALPHA_2D 0.55704230082163367 /* 7 / (4 pi) [-] */

@@ -46,9 +46,9 @@ int limits_check(const Scene *sc, const LimitOptions *lo, char *err, int errlen)
 {
     const double dx = sc->dx, h = sc->h_over_dx * dx;
     const double size = 2.0 * h * 1.05; /* cell side, setup.c */
-    const int dyn = sc->boundary == BOUNDARY_DYNAMIC;
-    const double wl_layers = dyn ? ceil(2.0 * h / dx) : 1.0;
-    const double wl_ds = dyn ? dx : 0.5 * dx;
+    WallLayout wl; /* where the boundary treatment puts its wall particles */
+    boundary_layout(sc->boundary, h, dx, &wl);
+    const double wl_layers = wl.layers, wl_ds = wl.ds;
     const double in_layers = ceil(2.0 * h / dx) + 1.0;
     /* geometry bounding box (domain, every vertex, wall layers and inlet buffers beside them) */
     double bx0 = sc->domain[0], by0 = sc->domain[1], bx1 = sc->domain[2], by1 = sc->domain[3];

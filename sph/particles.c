@@ -106,9 +106,10 @@ int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, 
     P->kind[i] = (int8_t)kind;
     P->inlet[i] = (int8_t)inlet;
     P->id[i] = s->next_id++;
-    int repwall = kind == KIND_BOUNDARY && s->sc.boundary == BOUNDARY_REPULSIVE;
-    P->msph[i] = repwall ? 0.0 : s->mass;
-    P->rep[i] = repwall ? 1.0 : 0.0;
+    double msph = s->mass, rep = 0.0;
+    if (kind == KIND_BOUNDARY) boundary_particle(s, &msph, &rep); /* the boundary treatment's wall particle */
+    P->msph[i] = msph;
+    P->rep[i] = rep;
     P->cell[i] = 0;
     return i;
 }

@@ -78,10 +78,9 @@ static void add_scene_params(cJSON *o, const Sim *s)
     cJSON_AddNumberToObject(nm, "alpha", sc->alpha);
     cJSON_AddNumberToObject(nm, "beta", sc->beta);
     cJSON_AddStringToObject(nm, "boundary", scheme_name(BOUNDARY_NAMES, sc->boundary));
-    if (sc->boundary == BOUNDARY_REPULSIVE) {
-        cJSON_AddNumberToObject(nm, "repulsive_D", s->D);
-        cJSON_AddNumberToObject(nm, "repulsive_r0", s->r0);
-    }
+    SchemeParam bp[SCHEME_MAX_PARAMS]; /* the boundary treatment's own parameters */
+    const int nbp = boundary_params(s, bp);
+    for (int k = 0; k < nbp; k++) cJSON_AddNumberToObject(nm, bp[k].name, bp[k].value);
     cJSON_AddStringToObject(nm, "density", scheme_name(DENSITY_NAMES, sc->density));
     cJSON_AddNumberToObject(nm, "delta", sc->delta);
     cJSON_AddNumberToObject(nm, "wall_contact", sc->wall_contact);

@@ -7,11 +7,11 @@
 
 #include "sph.h"
 
-/* Tait (Eq. 7) inverted for p = rho0 g depth: rho = rho0 (1 + p / B)^(1/gamma); depth <= 0 gives rho0 */
+/* Tait (Eq. 7) inverted for p = rho0 g depth; depth <= 0 gives rho0 */
 double hydrostatic_density(const Sim *s, double depth)
 {
     const double p = depth > 0.0 ? s->sc.rho0 * s->gnorm * depth : 0.0; /* [Pa] */
-    return s->sc.rho0 * pow(1.0 + p / s->B, 1.0 / s->sc.gamma);
+    return eos_density(p, s->sc.rho0, s->B, s->sc.gamma);
 }
 
 void polygon_bbox(const double *v, int n, double box[4])
@@ -89,39 +89,11 @@ static void sample_wall(Sim *s, const Wall *w, double ds, int layers, double ldx
             for (int q = 0; q < ns + last; q++) {
                 double t = (double)q / ns;
                 double px = ox[i] + t * ex, py = oy[i] + t * ey;
-                /* rho0 here; wetted dynamic walls get their hydrostatic density in wet_walls() */
+                /* rho0 here; the boundary treatment sets its walls' initial state in its init hook (boundary_init) */
                 particles_add(s, px, py, 0.0, 0.0, s->sc.rho0, KIND_BOUNDARY, -1);
             }
         }
         free(ox);
-    }
-}
-
-/* Dynamic walls start at the hydrostatic density of the water beside them, so still water stays at rest:
- * each wall particle takes the nearest fluid particle within 2h, whose density gives its pressure and so
- * the level of its free surface, fs = y_f + p_f / (rho0 g); the wall particle gets the density of depth
- * fs - y. Dry wall parts (no fluid within 2h, e.g. below a nappe) keep rho0 and do not push the jet away. */
-static void wet_walls(Sim *s)
-{
-    cells_rebuild(s);
-    Particles *P = &s->P;
-    const CellList *cl = &s->cl;
-    const double R2 = 4.0 * s->h * s->h;
-    for (int i = 0; i < P->n; i++) {
-        if (P->kind[i] != KIND_BOUNDARY) continue;
-        const int c = P->cell[i];
-        double best = R2;
-        int jf = -1;
-        for (int row = c - cl->nx; row <= c + cl->nx; row += cl->nx)
-            for (int j = cl->start[row - 1]; j < cl->start[row + 2]; j++) {
-                if (P->kind[j] != KIND_FLUID) continue;
-                const double dx = P->x[i] - P->x[j], dy = P->y[i] - P->y[j], r2 = dx * dx + dy * dy;
-                if (r2 < best) best = r2, jf = j;
-            }
-        if (jf < 0 || s->gnorm <= 0) continue;
-        const double pf = eos_pressure(P->rho[jf], s->sc.rho0, s->B, s->sc.gamma); /* Eq. 7 */
-        const double fs = P->y[jf] + pf / (s->sc.rho0 * s->gnorm);
-        P->rho[i] = hydrostatic_density(s, fs - P->y[i]);
     }
 }
 
@@ -161,7 +133,7 @@ int sim_setup(Sim *s, char *err, int errlen)
             return 2;
         }
     }
-    s->B = s->c0 * s->c0 * sc->rho0 / sc->gamma; /* Eq. 8 */
+    s->B = eos_B(s->c0, sc->rho0, sc->gamma);    /* Eq. 8 */
     s->D = s->gnorm * s->Hmax;                   /* Monaghan (1994): D ~ g H_max [m^2/s^2] */
     if (s->D <= 0) s->D = 0.01 * s->c0 * s->c0;  /* no gravity: scale with c0^2 */
     s->r0 = 0.5 * dx;                            /* repulsive walls: spacing and cut-off dx/2 */
@@ -214,16 +186,10 @@ int sim_setup(Sim *s, char *err, int errlen)
             return 2;
         }
     }
-    /* walls */
-    for (int w = 0; w < sc->nwalls; w++) {
-        if (sc->boundary == BOUNDARY_REPULSIVE) sample_wall(s, &sc->walls[w], s->r0, 1, 0.0, 0.0);
-        else {
-            /* layers at dx/2, 3dx/2, ... to the right: the fluid lattice (dx/2 to the left) and the wall
-             * particles then form one uniform lattice of spacing dx across the wall, which lies half-way */
-            int layers = (int)ceil(2.0 * s->h / dx); /* cover the kernel support 2h */
-            sample_wall(s, &sc->walls[w], dx, layers, dx, 0.5 * dx);
-        }
-    }
+    /* walls, where the boundary treatment puts them */
+    WallLayout wl;
+    boundary_layout(sc->boundary, s->h, dx, &wl);
+    for (int w = 0; w < sc->nwalls; w++) sample_wall(s, &sc->walls[w], wl.ds, wl.layers, wl.ldx, wl.off0);
     /* inlet buffers: nlayers behind the segment at spacing dx, moving at q/|p1-p0| along the normal */
     for (int k = 0; k < sc->ninlets; k++) {
         Inlet *in = &sc->inlets[k];
@@ -252,7 +218,7 @@ int sim_setup(Sim *s, char *err, int errlen)
     double size = 2.0 * s->h * 1.05;
     cells_init(&s->cl, bx0 - size, by0 - size, bx1 + size, by1 + size, size);
     walls_index(s);
-    if (sc->boundary == BOUNDARY_DYNAMIC) wet_walls(s);
+    boundary_init(s); /* the walls' initial state (e.g. the hydrostatic density of dynamic walls) */
     cells_rebuild(s); /* sorted by cell, as every step starts; the health checks' wall energy needs it */
     health_init(s);
     return 0;

@@ -8,6 +8,7 @@
 #include <stdio.h>
 
 #include "schemes.h"
+#include "eos.h"
 
 enum { KIND_FLUID = 0, KIND_BOUNDARY = 1, KIND_BUFFER = 2, KIND_REMOVED = 3 };
 
@@ -240,12 +241,28 @@ int cells_rebuild(Sim *s);
 int cells_index(const CellList *cl, double x, double y);
 
 /* forces.c */
-void eos_update(Sim *s);  /* p, p/rho^2, c from rho (Eqs. 7-8) */
+void eos_update(Sim *s);  /* p, p/rho^2, c from rho (Eqs. 7-8, eos.h) */
 void forces_compute(Sim *s);
 void forces_compute_mode(Sim *s, int symmetric); /* 1: each pair once (default); 0: gather */
-double eos_pressure(double rho, double rho0, double B, double gamma);
-double eos_density(double p, double rho0, double B, double gamma);
 double sph_inv_sqrt(double x); /* the pair loop's 1/sqrt (tests) */
+/* the pair loop of one scheme combination, each pair once (symmetric) or from both sides (gather); NULL if the
+ * combination has none (tests call them on their own) */
+typedef struct PairCtx PairCtx;
+typedef void (*ForceFn)(Sim *, const PairCtx *);
+ForceFn forces_loop_fn(KernelKind kern, ViscKind visc, BoundaryKind bnd, DensityKind dens, int symmetric);
+
+/* The constants and arrays of one force evaluation (forces.c make_ctx), as the pair hooks see them. */
+struct PairCtx {
+    double h, invh, h2x4, eta2; /* [m], [1/m], (2h)^2 [m^2], eta^2 = 0.01 h^2 (Eq. 14) [m^2] */
+    double alpha, beta;         /* Eq. 13 [-] */
+    double nu4;                 /* 4 nu, Lo & Shao (2002) [m^2/s] */
+    double dcoef, gc2;          /* delta-SPH 2 delta h c0 [m^2/s], rho0 |g| / c0^2 [kg/m^4] */
+    double D, r02;              /* Monaghan (1994) [m^2/s^2], r0^2 [m^2] */
+    double inv;                 /* 1 / cell side [1/m] */
+    const double *X, *Y, *VX, *VY, *RHO, *PR2, *C, *MS, *REP, *IRHO, *CELLD;
+    const int *cell;
+    const CellList *cl;
+};
 
 /* integrator.c */
 int sim_step(Sim *s); /* one time step; returns 0, or 1 + the index of the particle that stopped it: non-finite
@@ -267,10 +284,9 @@ void openbc_follow_level(Sim *s, Inlet *in); /* follow_level: the rows below in-
 
 /* probe.c */
 double probe_surface(const Sim *s, double x);
-void sim_diagnostics(const Sim *s, Diagnostics *d);
 
-/* health.c: physical checks at every probe row (SCENE.md "Health checks") */
-double tait_energy(double rho, double rho0, double B, double gamma); /* internal energy per mass [J/kg] */
+/* health.c: whole-fluid diagnostics and the physical checks at every probe row (SCENE.md "Health checks") */
+void sim_diagnostics(const Sim *s, Diagnostics *d);
 void health_init(Sim *s);                        /* after sim_setup: datum, E_ref, which checks apply */
 int health_check(Sim *s, const Diagnostics *d);  /* 1: stop (s->fail filled); warnings go to the log */
 
@@ -293,5 +309,22 @@ typedef struct {
 } SteadyResult;
 int steady_check(const double *t, const double *y, int n, double window, double tol, double tmin,
                  SteadyResult *res);
+
+/* schemes.c: the parts' hooks outside the pair loops, for the part the scene chose (schemes.h) */
+double visc_dt(const Sim *s);             /* the viscosity's time-step limit [s] (INFINITY: none) */
+void boundary_layout(BoundaryKind b, double h, double dx, WallLayout *L);
+void boundary_particle(const Sim *s, double *msph, double *rep);
+typedef double (*WallRhoFn)(double rho, double rho0);
+WallRhoFn boundary_wall_rho(BoundaryKind b); /* the wall density update; NULL: wall densities do not evolve */
+void boundary_init(Sim *s);
+double boundary_energy(const Sim *s);
+int boundary_params(const Sim *s, SchemeParam out[SCHEME_MAX_PARAMS]);
+int integrator_step(Sim *s);              /* integrator.c: one step of the chosen integrator */
+
+/* the parts' headers, once, after the types their hooks use: schemes.def includes each part's header */
+#define SCHEME_HEADERS 1
+#define SCHEME(G, E, N, P)
+#include "schemes.def"
+#undef SCHEME
 
 #endif

@@ -1,20 +1,35 @@
 /* visc_laminar.h: laminar viscosity of Lo & Shao (2002) (Morris et al. 1997 form):
  * (dv_i/dt)_visc = sum_j m_j 4 nu r_ij.grad_i W_ij / ((rho_i + rho_j)(r_ij^2 + eta^2)) v_ij
- * nu [m^2/s] the kinematic viscosity; with grad_i W_ij = F r_ij, r_ij.grad_i W_ij = F r2.
- * The time step is also limited by 0.125 h^2 / nu (Morris et al. 1997). */
-#ifndef SPH_VISC_LAMINAR_H
+ * nu [m^2/s] the kinematic viscosity; with grad_i W_ij = F r_ij, r_ij.grad_i W_ij = F r2. The artificial
+ * term of Eqs. 13-14 (visc_artificial.h) is kept beside it (0 with alpha = beta = 0).
+ * The time step is also limited by 0.125 h^2 / nu (Morris et al. 1997). Hooks: schemes.h. */
+#if defined(SCHEME_HEADERS) && !defined(SPH_VISC_LAMINAR_H)
 #define SPH_VISC_LAMINAR_H
 
-/* coefficient multiplying v_ij in the acceleration of i, per unit mass of j [1/(kg s)] * kg */
-static inline double visc_laminar_coef(double nu4, double F, double r2, double eta2, double rhoi, double rhoj)
+#include <math.h>
+
+static inline double laminar_mu(const PairCtx *k, double vr, double r2, double ieta)
 {
-    return nu4 * F * r2 / ((rhoi + rhoj) * (r2 + eta2));
+    return artificial_mu(k, vr, r2, ieta); /* Eq. 14 */
 }
 
-/* the same with ieta = 1/(r2 + eta2) and irs = 1/(rho_i + rho_j) given */
-static inline double visc_laminar_coef_inv(double nu4, double F, double r2, double ieta, double irs)
+static inline double laminar_Pi(const PairCtx *k, double mu, double ci, double cj, double irs)
 {
-    return nu4 * F * r2 * ieta * irs;
+    return artificial_Pi(k, mu, ci, cj, irs); /* Eq. 13 */
+}
+
+/* l = 4 nu F r2 / ((rho_i + rho_j)(r2 + eta^2)) v_ij, per unit mass of the other particle [m^2/(kg s)] */
+static inline void laminar_vel(const PairCtx *k, double F, double r2, double ieta, double irs, double dvx,
+                               double dvy, double *lx, double *ly)
+{
+    const double lam = k->nu4 * F * r2 * ieta * irs; /* Lo & Shao (2002) */
+    *lx = lam * dvx, *ly = lam * dvy;
+}
+
+/* 0.125 h^2 / nu [s] (Morris et al. 1997) */
+static inline double laminar_dt(const Sim *s)
+{
+    return s->sc.nu > 0 ? 0.125 * s->h * s->h / s->sc.nu : INFINITY;
 }
 
 #endif
