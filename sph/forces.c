@@ -83,6 +83,8 @@ static void make_ctx(Sim *s, PairCtx *k)
     k->inv = 1.0 / s->cl.size;
 }
 
+#define FL_CHUNK 256 /* candidates compacted at a time in the symmetric loop (forces_pairs.h) */
+
 /* one symmetric and one gather loop per kernel x viscosity x boundary x density of schemes.def: the Makefile
  * writes the combinations to build/gen/schemes_combos.h, each a block that defines FL_K, FL_V, FL_B, FL_D
  * (the prefixes), FL_KE, FL_VE, FL_BE, FL_DE (the enums) and includes FL_TEMPLATE */

@@ -6,18 +6,19 @@
  * The pair terms go to i and, with the opposite sign where antisymmetric, to j. Each thread accumulates
  * into its own arrays (no races, no atomics), summed at the end: for 2 cores that costs far less than the
  * factor 2 of computing every pair twice in a gather loop.
- * Each range is run up to a multiple of 8 (the vector length) so no scalar remainder loop runs: the extra
- * lanes read the next entries of the sorted arrays (or the finite padding after the last particle,
- * particles_pad) with x replaced by 1e30: r >> 2h, so F, mu and the wall force are 0 and every term is
- * exactly 0 (a select on a loaded value, which keeps the loop vectorisable under -ftrapping-math). */
+ * Each range is taken in chunks of FL_CHUNK candidates: a scalar, branch-free pass keeps the indices of those
+ * within 2h (about 35 % of the 3 x 3 cells of side 2h: 12.6 h^2 of 36 h^2), then the vectorised pass (omp
+ * simd, gathers) computes the pair terms only for them, i's share summed in registers and j's stored per
+ * pair, and a last scalar pass adds j's shares (the j of a chunk are distinct). The terms and their order are
+ * those of a loop over every candidate: a pair outside the support contributed exactly 0 there. */
 static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, double *restrict TAY,
                      double *restrict TDR, double *restrict TMU)
 {
     const PairCtx kc = *k; /* the hooks' constants, loop-invariant */
-    const double h = kc.h, eta2 = kc.eta2, r02 = kc.r02, invh = kc.invh;
+    const double h = kc.h, h2x4 = kc.h2x4, eta2 = kc.eta2, r02 = kc.r02, invh = kc.invh;
     const double *restrict X = kc.X, *restrict Y = kc.Y, *restrict VX = kc.VX, *restrict VY = kc.VY;
     const double *restrict RHO = kc.RHO, *restrict PR2 = kc.PR2, *restrict C = kc.C;
-    const double *restrict MS = kc.MS, *restrict REP = kc.REP, *restrict IRHO = kc.IRHO, *restrict CD = kc.CELLD;
+    const double *restrict MS = kc.MS, *restrict REP = kc.REP, *restrict IRHO = kc.IRHO;
     const CellList *cl = kc.cl;
     const int nx = cl->nx;
     const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], pr2i = PR2[i], ci = C[i];
@@ -25,46 +26,58 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
     const double Vi = mi * IRHO[i];
     const int c = kc.cell[i]; /* the cell of the last build, so every pair is met exactly once */
     double axi = 0.0, ayi = 0.0, dri = 0.0, mui = 0.0;
+    int L[FL_CHUNK];                                  /* the neighbours within 2h of one chunk */
+    double JX[FL_CHUNK], JY[FL_CHUNK], JD[FL_CHUNK], JM[FL_CHUNK]; /* their shares, scattered after */
     for (int part = 0; part < 2; part++) {
         const int jb = part == 0 ? i + 1 : cl->start[c + nx - 1];
         const int je = part == 0 ? cl->start[c + 2] : cl->start[c + nx + 2];
-        const double clast = part == 0 ? c + 1 : c + nx + 1; /* last cell of the range */
-#pragma omp simd simdlen(8) reduction(+ : axi, ayi, dri) reduction(max : mui)
-        for (int j = jb; j < jb + ((je - jb + 7) & ~7); j++) { /* padded to 8 lanes */
-            /* lanes past the range are sent far away: r > 2h, so all their terms are exactly 0 */
-            const double xl = X[j];
-            const double dc = CD[j] - clast;                 /* > 0 past the range (cells are sorted) */
-            const double xj = xl + (dc > 0.0 ? dc : 0.0) * 1e30; /* exactly xl in the range */
-            const double dx = xi - xj, dy = yi - Y[j];
-            const double r2 = dx * dx + dy * dy;
-            const double r2s = r2 > 0.0 ? r2 : r02;          /* guard coincident particles (terms are 0) */
-            const double rinv = inv_sqrt(r2s);               /* 1/r; gives 1/q and 1/r^2 too */
-            const double q = r2 * rinv * invh;
-            const double F = FL_KERN(F3)(q, h, h * rinv);   /* grad_i W_ij = F r_ij = -grad_j W_ji */
-            const double dvx = vxi - VX[j], dvy = vyi - VY[j];
-            const double vr = dvx * dx + dvy * dy;           /* v_ij . r_ij = v_ji . r_ji */
-            const double ieta = 1.0 / (r2 + eta2);
-            const double mu = FL_VISC(mu)(&kc, vr, r2, ieta);                  /* Eq. 14 */
-            const double irs = 1.0 / (rhoi + RHO[j]);        /* 1 / (2 rho_ij) */
-            const double Pi = FL_VISC(Pi)(&kc, mu, ci, C[j], irs);             /* Eq. 13 */
-            const double mj = MS[j];
-            const double pij = momentum_pair(pr2i, PR2[j], Pi, F);            /* Eq. 10, symmetric in i, j */
-            const double kr = FL_BOUND(force)(&kc, rinv * rinv, r2);          /* wall force, e.g. Monaghan (1994) */
-            const double fi = -mj * pij + REP[j] * kr;       /* a_i += fi r_ij */
-            const double fj = mi * pij - repi * kr;          /* a_j += fj r_ij */
-            double lvx = 0.0, lvy = 0.0;
-            FL_VISC(vel)(&kc, F, r2, ieta, irs, dvx, dvy, &lvx, &lvy);        /* e.g. Lo & Shao (2002) */
-            axi += fi * dx + mj * lvx;
-            ayi += fi * dy + mj * lvy;
-            TAX[j] += fj * dx - mi * lvx;
-            TAY[j] += fj * dy - mi * lvy;
-            double di, dj;
-            FL_DENS(pair)(&kc, F, vr, mi, mj, rhoi, RHO[j], IRHO[j], Vi, dy, r2, ieta, &di, &dj); /* Eq. 9 [+ delta] */
-            dri += di;
-            TDR[j] += dj;
-            const double am = mu < 0.0 ? -mu : mu;
-            mui = am > mui ? am : mui;
-            TMU[j] = am > TMU[j] ? am : TMU[j];
+        for (int j0 = jb; j0 < je; j0 += FL_CHUNK) {
+            const int j1 = je - j0 < FL_CHUNK ? je : j0 + FL_CHUNK;
+            int m = 0;
+            for (int j = j0; j < j1; j++) { /* compaction, branch-free: only pairs inside the support */
+                const double dx = xi - X[j], dy = yi - Y[j];
+                L[m] = j;
+                m += dx * dx + dy * dy < h2x4;
+            }
+#pragma omp simd simdlen(4) reduction(+ : axi, ayi, dri) reduction(max : mui)
+            for (int t = 0; t < m; t++) {
+                const int j = L[t];
+                const double dx = xi - X[j], dy = yi - Y[j];
+                const double r2 = dx * dx + dy * dy;
+                const double r2s = r2 > 0.0 ? r2 : r02;      /* guard coincident particles (terms are 0) */
+                const double rinv = inv_sqrt(r2s);           /* 1/r; gives 1/q and 1/r^2 too */
+                const double q = r2 * rinv * invh;
+                const double F = FL_KERN(F3)(q, h, h * rinv); /* grad_i W_ij = F r_ij = -grad_j W_ji */
+                const double dvx = vxi - VX[j], dvy = vyi - VY[j];
+                const double vr = dvx * dx + dvy * dy;       /* v_ij . r_ij = v_ji . r_ji */
+                const double ieta = 1.0 / (r2 + eta2);
+                const double mu = FL_VISC(mu)(&kc, vr, r2, ieta);              /* Eq. 14 */
+                const double irs = 1.0 / (rhoi + RHO[j]);    /* 1 / (2 rho_ij) */
+                const double Pi = FL_VISC(Pi)(&kc, mu, ci, C[j], irs);         /* Eq. 13 */
+                const double mj = MS[j];
+                const double pij = momentum_pair(pr2i, PR2[j], Pi, F);        /* Eq. 10, symmetric in i, j */
+                const double kr = FL_BOUND(force)(&kc, rinv * rinv, r2);      /* wall force, e.g. Monaghan (1994) */
+                const double fi = -mj * pij + REP[j] * kr;   /* a_i += fi r_ij */
+                const double fj = mi * pij - repi * kr;      /* a_j += fj r_ij */
+                double lvx = 0.0, lvy = 0.0;
+                FL_VISC(vel)(&kc, F, r2, ieta, irs, dvx, dvy, &lvx, &lvy);    /* e.g. Lo & Shao (2002) */
+                axi += fi * dx + mj * lvx;
+                ayi += fi * dy + mj * lvy;
+                JX[t] = fj * dx - mi * lvx;
+                JY[t] = fj * dy - mi * lvy;
+                double di, dj;
+                FL_DENS(pair)(&kc, F, vr, mi, mj, rhoi, RHO[j], IRHO[j], Vi, dy, r2, ieta, &di, &dj); /* Eq. 9 [+ delta] */
+                dri += di;
+                JD[t] = dj;
+                const double am = mu < 0.0 ? -mu : mu;
+                mui = am > mui ? am : mui;
+                JM[t] = am;
+            }
+            for (int t = 0; t < m; t++) { /* the j shares (distinct j: no conflicts) */
+                const int j = L[t];
+                TAX[j] += JX[t], TAY[j] += JY[t], TDR[j] += JD[t];
+                TMU[j] = JM[t] > TMU[j] ? JM[t] : TMU[j];
+            }
         }
     }
     TAX[i] += axi, TAY[i] += ayi, TDR[i] += dri;
