@@ -9,8 +9,8 @@
  * Each range is taken in chunks of FL_CHUNK candidates: a scalar, branch-free pass keeps the indices of those
  * within 2h (about 35 % of the 3 x 3 cells of side 2h: 12.6 h^2 of 36 h^2), then the vectorised pass (omp
  * simd, gathers) computes the pair terms only for them, i's share summed in registers and j's stored per
- * pair, and a last scalar pass adds j's shares (the j of a chunk are distinct). The terms and their order are
- * those of a loop over every candidate: a pair outside the support contributed exactly 0 there. */
+ * pair, and a last scalar pass adds j's shares (the j of a chunk are distinct). The terms are those of a loop
+ * over every candidate, where a pair outside the support contributes exactly 0. */
 static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, double *restrict TAY,
                      double *restrict TDR, double *restrict TMU)
 {
