@@ -7,9 +7,6 @@ import datetime as _dt
 import html
 import json
 import math
-import os
-import shutil
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,6 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure as _MplFigure  # the Agg canvas, without pyplot's global state
 
 from .analysis import Analysis
+from weirlab.rundir import staged_dir
 from weirlab.reference import (LOWER_RANGE, MEASURED_HEAD, UPPER_RANGE, WEIR_EQUATIONS, lower_nappe, measured_head,
                         upper_nappe)
 from .scores import RunScores, profile_distance, score_run
@@ -400,8 +398,7 @@ def write_report(analyses: list[Analysis], out: str | Path, animate: bool = Fals
             for b in group:
                 if q is not None and a.run.solver == "sph" and b.run.solver == "openfoam":
                     pairs.append(profile_distance(a, b))
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
-    try:
+    with staged_dir(out) as tmp:
         figs: list[Figure] = []
         n = _fig_profiles(analyses, "own", tmp / "profiles.png")
         figs.append(Figure(n, "Upper and lower nappe, time mean and envelope over each run's window, against "
@@ -470,17 +467,6 @@ def write_report(analyses: list[Analysis], out: str | Path, animate: bool = Fals
             runs_json.append(d)
         data = {"generated": stamp, "runs": runs_json, "pairs": pairs, "figures": [f.name for f in figs]}
         (tmp / "scores.json").write_text(json.dumps(_jsonable(data), indent=1, allow_nan=False))
-        os.chmod(tmp, 0o755)
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-            os.rename(out, old / out.name)
-            os.rename(tmp, out)
-            shutil.rmtree(old)
-        else:
-            os.rename(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return Report(out, scores, pairs, figs)
 
 

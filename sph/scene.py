@@ -26,6 +26,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from weirlab.rundir import write_atomic
+
 from . import schema as _schema
 from .schema import Key
 
@@ -955,17 +957,7 @@ def _auto_domain(fluid, walls, inlets, outlets, num) -> list[float]:
 
 
 def write_json(resolved: dict, path: str | os.PathLike) -> None:
-    """Write ``scene.json`` atomically (a temporary file, flushed to disk, renamed into place); strict JSON
-    (a non-finite number is a bug: ValueError). On a write error (OSError) nothing is left behind."""
-    path = Path(path)
-    text = json.dumps(resolved, indent=2, allow_nan=False) + "\n"
-    tmp = path.with_name(path.name + ".tmp")
-    try:
-        with open(tmp, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    """Write ``scene.json`` atomically (weirlab.rundir.write_atomic: a temporary file, flushed to disk, renamed
+    into place); strict JSON (a non-finite number is a bug: ValueError). On a write error (OSError) nothing is
+    left behind."""
+    write_atomic(Path(path), json.dumps(resolved, indent=2, allow_nan=False) + "\n")

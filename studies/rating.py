@@ -28,11 +28,8 @@ import datetime as _dt
 import html
 import json
 import math
-import os
-import shutil
 import subprocess
 import sys
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -41,15 +38,15 @@ import numpy as np
 # ---- the bottom layer (weirlab) and the post-processing layer (compare) ----
 from compare.readers import RunError, read_run  # noqa: E402
 from weirlab.reference import (FLUME_WIDTH, G, MEASURED_HEAD, WEIR_EQUATIONS, WEIR_HEIGHT,  # noqa: E402
-                               band_error, weir_band)
+                               band_error, start_of, weir_band)
 # --------------------------------------------------------------------------------------------------------------
 
+from weirlab.rundir import staged_dir
 from .engine import Job, JobResult, run_jobs
+from .sweep.matching import foam_matches, sph_matches  # the same reuse rule as the sweep's
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_Q = (0.056, 0.089, 0.111, 0.133, 0.156, 0.2)  # [m^3/s]
-TABLE1 = {0.156: "A2", 0.111: "B2", 0.089: "B1"}  # discharge [m^3/s] -> the Table 1 case run at it
-Z_MARGIN = 0.05  # [m] initial level above the weir equations' head where no Table 1 case applies
 PAGE_FILES = ("index.html", "rating.md", "rating.json", "rating.png", "cd.png")
 SOLVERS = ("sph", "vof")
 
@@ -59,36 +56,28 @@ class UsageError(Exception):
 
 
 # ------------------------------------------------------------------------------------------ the jobs
-def start_depth(Q: float) -> tuple[str | None, float]:
-    """(Table 1 case or None, initial depth z above the full reservoir's floor [m]) for discharge Q [m^3/s]."""
-    for q, case in TABLE1.items():
-        if abs(Q - q) <= 1e-9:
-            return case, {"A2": 3.0, "B2": 3.0, "B1": 2.8}[case]
-    return None, round(weir_band(Q, WEIR_HEIGHT)[1] + WEIR_HEIGHT + Z_MARGIN, 3)
-
-
 def _g(v: float) -> str:
     return f"{v:g}"
 
 
 def sph_args(Q: float, dx: float, domain: str) -> list[str]:
-    case, z = start_depth(Q)
+    case, z = start_of(Q)
     where = ["--case", case] if case else ["--Q", repr(Q), "--z", f"{z:.3f}"]
     return [*where, "--dx", repr(dx), "--domain", domain]
 
 
 def sph_name(Q: float, dx: float, domain: str) -> str:
-    case, z = start_depth(Q)
+    case, z = start_of(Q)
     return f"{case or f'Q{_g(Q)}-z{_g(z)}'}-dx{_g(dx)}-{domain}"  # python -m sph weir's default name
 
 
 def foam_args(Q: float, cell: float) -> list[str]:
-    case, z = start_depth(Q)
+    case, z = start_of(Q)
     return (["--case", case] if case else ["--Q", repr(Q), "--z", f"{z:.3f}"]) + ["--cell", repr(cell)]
 
 
 def foam_name(Q: float, cell: float) -> str:
-    case, z = start_depth(Q)
+    case, z = start_of(Q)
     return f"{case or f'Q{Q * 1000:g}-z{_g(z)}'}-cell{_g(cell)}"  # python -m foam_cases's default name
 
 
@@ -97,7 +86,7 @@ def sph_wanted(Q: float, dx: float, domain: str) -> dict:
     from sph import scene as _scene  # noqa: PLC0415
     from sph.__main__ import WEIR_SCENE  # noqa: PLC0415
 
-    case, z = start_depth(Q)
+    case, z = start_of(Q)
     ov = [f'weir.case="{case}"'] if case else [f"weir.Q={Q!r}", f"weir.z={z!r}"]
     ov += [f"numerics.dx={dx!r}", f'weir.domain="{domain}"', "run.until_steady=true"]
     return _scene.resolve(_scene.load(WEIR_SCENE, ov), WEIR_SCENE)
@@ -107,32 +96,8 @@ def foam_wanted(Q: float, cell: float) -> dict:
     """The parameters ``python -m foam_cases`` writes into summary.json for this point (its defaults)."""
     from foam_cases.parameters import Parameters  # noqa: PLC0415
 
-    _, z = start_depth(Q)
+    _, z = start_of(Q)
     return Parameters.for_cell(cell, Q=Q, z=z, U0=0.0, L_res=5.0, grow=1.15).as_dict()
-
-
-_SPH_IGNORE = ("name", "source", "description")
-_SPH_RUN_IGNORE = ("until_steady", "t_end")
-_FOAM_IGNORE = ("endTime", "writeInterval", "nProcs")
-
-
-def _close(a, b) -> bool:
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_close(a[k], b[k]) for k in a)
-    if isinstance(a, list) and isinstance(b, list):
-        return len(a) == len(b) and all(_close(x, y) for x, y in zip(a, b))
-    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
-        return math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=1e-12)
-    return a == b
-
-
-def _strip_sph(sc: dict) -> dict:
-    d = json.loads(json.dumps(sc))
-    for k in _SPH_IGNORE:
-        d.pop(k, None)
-    for k in _SPH_RUN_IGNORE:
-        d.get("run", {}).pop(k, None)
-    return d
 
 
 def _json(path: Path) -> dict:
@@ -141,21 +106,6 @@ def _json(path: Path) -> dict:
     except (OSError, ValueError):
         return {}
     return d if isinstance(d, dict) else {}
-
-
-def sph_matches(run: Path, wanted: dict) -> bool:
-    """run holds the SPH run of this resolved scene (but for its name, t_end and until_steady)."""
-    got = _json(run / "scene.json")
-    return bool(got) and _close(_strip_sph(got), _strip_sph(wanted))
-
-
-def foam_matches(run: Path, wanted: dict) -> bool:
-    """run holds the VOF run of these parameters (but for endTime, writeInterval, nProcs)."""
-    got = _json(run / "summary.json").get("parameters")
-    if not isinstance(got, dict):
-        return False
-    return _close({k: v for k, v in got.items() if k not in _FOAM_IGNORE},
-                  {k: v for k, v in wanted.items() if k not in _FOAM_IGNORE})
 
 
 def finished(run: Path) -> bool:
@@ -467,8 +417,7 @@ def write_page(points: list[Point], out: Path, meta: dict) -> Path:
                          f"{', '.join(PAGE_FILES)}); not replacing it")
     Ps = sorted({round(p.P, 6) for p in points if p.P is not None}) or [2.0, WEIR_HEIGHT]
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    with staged_dir(out) as tmp:
         figures(points, Ps, tmp)
         (tmp / "rating.md").write_text(render_md(points, Ps, meta))
         (tmp / "index.html").write_text(render_html(points, Ps, meta, tmp))
@@ -476,18 +425,6 @@ def write_page(points: list[Point], out: Path, meta: dict) -> Path:
                                                      "equations": {f"{Q:g}": {f"{P:g}": {e.name: e.head(Q, P) for e in WEIR_EQUATIONS}
                                                                               for P in Ps} for Q in sorted({p.Q for p in points})}},
                                                     indent=1) + "\n")
-        os.chmod(tmp, 0o755)
-        if out.exists():
-            old = out.with_name(f".{out.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            os.replace(out, old)
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return out
 
 

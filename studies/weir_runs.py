@@ -12,7 +12,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from weirlab.reference import CASES, WEIR_HEIGHT, weir_band
+from weirlab.reference import CASES, START_MARGIN, start_of
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -24,7 +24,7 @@ def main(argv: list[str] | None = None) -> int:
                                              "that holds a finished run is kept.")
     ap.add_argument("--cases", nargs="*", default=list(CASES), help="Table 1 cases")
     ap.add_argument("--Q", nargs="*", type=float, default=[0.056, 0.133, 0.2], metavar="m3/s",
-                    help="further discharges (z from the weir equations' head plus 0.05 m)")
+                    help=f"further discharges (z from the weir equations' head plus {START_MARGIN} m)")
     ap.add_argument("--dx", nargs="+", type=float, default=[0.04], metavar="m")
     ap.add_argument("--domain", default="trim", choices=("trim", "full"))
     ap.add_argument("--threads", type=int, default=1)
@@ -37,7 +37,7 @@ def main(argv: list[str] | None = None) -> int:
         for c in a.cases:
             jobs.append((f"{c}-dx{dx:g}-{a.domain}{sfx}", ["--case", c, "--dx", repr(dx)]))
         for Q in a.Q:
-            z = weir_band(Q, WEIR_HEIGHT)[1] + WEIR_HEIGHT + 0.05  # [m] depth above the full reservoir's floor
+            z = start_of(Q)[1]  # [m] depth above the full reservoir's floor
             jobs.append((f"Q{Q:g}-dx{dx:g}-{a.domain}{sfx}", ["--Q", repr(Q), "--z", f"{z:.3f}", "--dx", repr(dx)]))
     failed = 0
     for name, args in jobs:

@@ -34,10 +34,10 @@ def test_cd_of_the_rehbock_head_is_rehbocks_cd():
 
 
 def test_start_depth_is_table_1_or_the_weir_equations_plus_a_margin():
-    assert rating.start_depth(0.156) == ("A2", 3.0)
-    assert rating.start_depth(0.111) == ("B2", 3.0)
-    assert rating.start_depth(0.089) == ("B1", 2.8)
-    case, z = rating.start_depth(0.2)
+    assert rating.start_of(0.156) == ("A2", 3.0)
+    assert rating.start_of(0.111) == ("B2", 3.0)
+    assert rating.start_of(0.089) == ("B1", 2.8)
+    case, z = rating.start_of(0.2)
     assert case is None and z == pytest.approx(weir_band(0.2, 2.8)[1] + 2.8 + 0.05, abs=5e-4)
     assert rating.sph_name(0.2, 0.04, "trim") == f"Q0.2-z{z:g}-dx0.04-trim"
     assert rating.foam_name(0.056, 0.04).startswith("Q56-z3.1")

@@ -362,10 +362,10 @@ def test_a_scheme_added_to_schemes_def_needs_no_python_edit(tmp_path):
 
     d = tmp_path / "schemes.def"
     d.write_text((REPO / "sph" / "schemes.def").read_text()
-                 + 'SCHEME(KERNEL, KERNEL_WENDLAND_C4, "wendland_c4", wendland4)\n')
+                 + 'SCHEME(KERNEL, KERNEL_NOT_YET_WRITTEN, "not_yet_written", notyet)\n')
     rows, _ = schema.read_keys(schema.SCENE_KEYS, scheme_path=d)
     kernel = next(k for k in rows if k.key == "numerics.kernel")
-    assert kernel.allowed[-1] == "wendland_c4" and set(S._BY_KEY["numerics.kernel"].allowed) < set(kernel.allowed)
+    assert kernel.allowed[-1] == "not_yet_written" and set(S._BY_KEY["numerics.kernel"].allowed) < set(kernel.allowed)
 
 
 def test_the_generic_scene_does_not_import_the_weir():
@@ -382,5 +382,6 @@ def test_the_generic_scene_does_not_import_the_weir():
                 out |= {a.name for a in n.names}
         return out
 
-    assert not any("weir" in i for i in imports("scene.py")), imports("scene.py")
+    assert not any(i.split(":")[0] in (".weir", "sph.weir") or i.endswith(":weir") or ",weir" in i
+                   for i in imports("scene.py")), imports("scene.py")
     assert not any(i.startswith(".") or i.startswith("sph") for i in imports("schema.py")), imports("schema.py")

@@ -171,3 +171,18 @@ def band_error(h: float | None, band: tuple[float, float] | None) -> float | Non
         return None
     lo, hi = band
     return (h - lo) / lo if h < lo else ((h - hi) / hi if h > hi else 0.0)
+
+
+# Where a run at a discharge starts: the Table 1 case at that discharge (A2 at 156 l/s, the A case the report
+# runs), else the reservoir filled to the weir equations' highest head at the full weir height plus a margin.
+START_MARGIN = 0.05  # [m] initial level above the weir equations' highest head where no Table 1 case applies
+START_CASE = "A2"  # the Table 1 case taken at 156 l/s, where A1-A3 share the discharge
+
+
+def start_of(Q: float) -> tuple[str | None, float]:
+    """(Table 1 case or None, initial depth z above the full reservoir's floor [m]) of a run at Q [m^3/s]."""
+    runs = [r for r in PAPER_SPH if _same_Q(r.Q, Q)]
+    if runs:
+        r = next((r for r in runs if r.name == START_CASE), runs[0])
+        return r.name, r.z
+    return None, round(weir_band(Q, WEIR_HEIGHT)[1] + WEIR_HEIGHT + START_MARGIN, 3)

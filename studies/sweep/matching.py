@@ -52,7 +52,7 @@ def sph_matches(candidate: Path, wanted: dict) -> bool:
         got = json.loads((Path(candidate) / "scene.json").read_text())
     except (OSError, ValueError):
         return False
-    return _close(_strip_sph(got), _strip_sph(wanted))
+    return isinstance(got, dict) and _close(_strip_sph(got), _strip_sph(wanted))
 
 
 _FOAM_IGNORE = ("endTime", "writeInterval", "nProcs")
@@ -70,8 +70,10 @@ def foam_wanted(case: str, rung: Rung) -> dict | None:
 
 def foam_matches(candidate: Path, wanted: dict) -> bool:
     try:
-        got = json.loads((Path(candidate) / "summary.json").read_text()).get("parameters", {})
-    except (OSError, ValueError):
+        got = json.loads((Path(candidate) / "summary.json").read_text()).get("parameters")
+    except (OSError, ValueError, AttributeError):
+        return False
+    if not isinstance(got, dict):
         return False
     a = {k: v for k, v in got.items() if k not in _FOAM_IGNORE}
     b = {k: v for k, v in wanted.items() if k not in _FOAM_IGNORE}

@@ -7,14 +7,12 @@ import datetime as _dt
 import html
 import json
 import math
-import os
-import shutil
-import tempfile
 from dataclasses import asdict
 from pathlib import Path
 
 from weirlab.reference import CASES, WEIR_EQUATIONS, WEIR_HEIGHT, measured_head
 
+from weirlab.rundir import staged_dir
 from .model import HEAD_LEVELS, NAPPE_LEVELS, PAPER_CORE_S, Point, apply_fits, cheapest, paper_point
 
 
@@ -173,8 +171,7 @@ def write_sweep_report(points: list[Point], out: Path, case: str, fits: dict | N
     paper = paper_point(case)
     fits = fits if fits is not None else apply_fits(points)
     allp = points + [paper]
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
-    try:
+    with staged_dir(out) as tmp:
         _figure(points, paper, tmp / "sweep.png")
         header, rows = _rows(allp)
         ch, crows = _cheapest_rows(allp)
@@ -213,14 +210,4 @@ def write_sweep_report(points: list[Point], out: Path, case: str, fits: dict | N
                 "points": [asdict(p) for p in points], "fits": fits,
                 "cheapest": [dict(zip(ch, r)) for r in crows]}
         (tmp / "sweep.json").write_text(json.dumps(data, indent=1, default=str) + "\n")
-        if out.exists():
-            old = out.with_name(f".{out.name}.old-{os.getpid()}")
-            os.replace(out, old)
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return out
