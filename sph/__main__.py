@@ -33,7 +33,7 @@ from weirlab.settle import settle
 
 from . import scene as _scene
 from .scene import REPO, SceneError
-from .weir import resolve_case
+from .weir import cases_of, resolve_case
 
 CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))  # the C core (make build/sph); SPH_CORE overrides
 SCENES = Path(__file__).resolve().parent / "scenes"
@@ -446,7 +446,7 @@ def _weir(a: argparse.Namespace) -> int:
         raise SceneError(a.scene, "weir", "missing table [weir]: not a weir scene")
     w = sc["weir"]
     Q, z, case = resolve_case(w, a.scene)
-    c = w.get("cases", {}).get(case, {})
+    c = cases_of(w).get(case, {})
     is_case = bool(case) and abs(c.get("Q", -1) - Q) < 1e-12 and abs(c.get("z", -1) - z) < 1e-12
     tag = case if is_case else f"Q{_fmt(Q)}-z{_fmt(z)}"
     name = f"{tag}-dx{_fmt(sc['numerics']['dx'])}-{w['domain']}" + ("-warm" if w.get("start") == "weir_equations" else "")

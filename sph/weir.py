@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from weirlab.reference import CASES as TABLE1
 from weirlab.reference import LOWER_RANGE, lower_nappe, measured_head, paper_sph, upper_nappe
 from weirlab.reference import weir_equation_head as _weq_head
 
@@ -195,10 +196,16 @@ def _check_params(prm: dict[str, float], scene_file: str | os.PathLike, key: str
          f"must lie below the crest (< 0) and not below the reservoir floor (-P = {-prm.get('P', 0.0):g} m)")
 
 
+def cases_of(w: dict) -> dict[str, dict[str, float]]:
+    """The cases weir.case may name: the paper's Table 1 (weirlab.reference, its one source) and any the scene
+    adds or redefines under [weir.cases]."""
+    return {**{n: {"Q": r.Q, "z": r.z} for n, r in TABLE1.items()}, **w.get("cases", {})}
+
+
 def resolve_case(w: dict, scene_file: str | os.PathLike) -> tuple[float, float, str]:
     """(Q [m^3/s], z [m], case name or '') of a weir table: Q and z override the named case."""
     case = w.get("case", "")
-    c = w.get("cases", {}).get(case, {}) if case else {}
+    c = cases_of(w).get(case, {}) if case else {}
     Q = w.get("Q", c.get("Q"))
     z = w.get("z", c.get("z"))
     if Q is None:
@@ -366,8 +373,8 @@ def check(path: Path, s: dict) -> None:
         if s.get(key):
             raise SceneError(path, key, "a weir scene takes its geometry from weir.geometry; remove it", s[key])
     w = s["weir"]
-    if w["case"] and w["case"] not in w.get("cases", {}):
-        raise SceneError(path, "weir.case", "no such case in weir.cases; known: " + ", ".join(w.get("cases", {})),
+    if w["case"] and w["case"] not in cases_of(w):
+        raise SceneError(path, "weir.case", "no such case (Table 1 or weir.cases); known: " + ", ".join(cases_of(w)),
                          w["case"])
     for k in ("Q", "z"):
         if k not in w and not w["case"]:

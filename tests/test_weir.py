@@ -198,8 +198,11 @@ def test_the_weir_scene_takes_the_paper_and_the_steady_rule_from_weirlab():
     """weirlab is the one source of the paper's Table 1 and of the steady rule: the cases weir.case names
     are its rows, the resolved weir scene (scene.json, what the core applies) carries its rule, and the head
     reported beside the measured and the paper's SPH head is weirlab's."""
-    cases = S.load(SCENE)["weir"]["cases"]
-    assert {n: (c["Q"], c["z"]) for n, c in cases.items()} == {n: (r.Q, r.z) for n, r in CASES.items()}
+    from sph.weir import cases_of
+
+    w = S.load(SCENE)["weir"]
+    assert not w.get("cases"), "the shipped scene repeats Table 1 instead of taking it from weirlab"
+    assert {n: (c["Q"], c["z"]) for n, c in cases_of(w).items()} == {n: (r.Q, r.z) for n, r in CASES.items()}
     for name, r in CASES.items():
         res = _resolve(f'weir.case="{name}"')
         assert {k: res["run"]["steady"][k] for k in RULE} == RULE
