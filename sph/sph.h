@@ -302,7 +302,7 @@ void logmsg(Sim *s, const char *fmt, ...)
 #endif
     ;
 
-/* steady.c: the shared steady rule (compare/settle.py) over a probe series */
+/* steady.c: the shared steady rule (weirlab/settle.py) over a probe series */
 typedef struct {
     int settled;
     double t_settled, w0, w1, mean, std;

@@ -1,4 +1,4 @@
-/* steady.c: the steady-head rule shared with OpenFOAM (compare/settle.py), same definitions:
+/* steady.c: the steady-head rule shared with OpenFOAM (weirlab/settle.py), same definitions:
  * at a sample time t_k >= t_min + 2W (and t_k - t_first >= 2W), the means of y over [t_k - 2W, t_k - W) and
  * [t_k - W, t_k] differ by less than tol; t_settled is the first such t_k, the settled value is the mean (and
  * standard deviation) over [t_settled - W, t_end]. NaN samples are ignored. Returns 1 if settled. */

@@ -1,4 +1,4 @@
-/* test_steady.c: the steady rule (steady.c) on synthetic series, with the definitions of compare/settle.py. */
+/* test_steady.c: the steady rule (steady.c) on synthetic series, with the definitions of weirlab/settle.py. */
 #include "testutil.h"
 
 int main(void)
