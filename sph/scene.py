@@ -22,7 +22,7 @@ import re
 import resource
 import stat
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
@@ -141,6 +141,7 @@ class Section:
     check: Callable[[Path, dict], None]
     build: Callable[[dict, Path], Any]
     user_keys: dict[str, str]
+    defaults: dict[str, Any] = field(default_factory=dict)  # generic keys (dotted) whose default the kind sets
 
 
 SECTIONS: dict[str, Section] = {}
@@ -193,6 +194,15 @@ def load(path: str | os.PathLike, overrides: list[str] | None = None) -> dict:
     data = _parse(path, read_text(path))
     for ov in overrides or []:
         _apply_override(path, data, ov)
+    for sec in SECTIONS.values():  # a scene kind's own defaults of generic keys, where the scene gives none
+        if isinstance(data.get(sec.name), dict):
+            for key, value in sec.defaults.items():
+                *parents, leaf = key.split(".")
+                node = data
+                for p in parents:
+                    node = node.setdefault(p, {}) if isinstance(node, dict) else None
+                if isinstance(node, dict):
+                    node.setdefault(leaf, json.loads(json.dumps(value)))
     scene = validate(data, path)
     return scene
 

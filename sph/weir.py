@@ -28,6 +28,7 @@ from typing import Any
 from weirlab.reference import CASES as TABLE1
 from weirlab.reference import LOWER_RANGE, lower_nappe, measured_head, paper_sph, upper_nappe
 from weirlab.reference import weir_equation_head as _weq_head
+from weirlab.settle import RULE
 
 from . import schema as _schema
 from . import scene as _scene
@@ -388,4 +389,6 @@ ROWS, _ = _schema.read_keys(KEYS_FILE)
 USER_KEYS = {"fluid[].free_surface": "weir.geometry", "fluid[].polygon": "weir.geometry",
              "fluid[].box": "weir.geometry", "domain": "weir.geometry",
              "inlets[].follow_level": "weir.inflow_follows_level", "inlets[].free_surface": "weir.inflow_level"}
-_scene.register(_scene.Section("weir", ROWS, check, build, USER_KEYS))
+# the steady rule of the head, the one of both solvers (weirlab.settle.RULE), unless the scene sets its own
+_scene.register(_scene.Section("weir", ROWS, check, build, USER_KEYS,
+                               defaults={f"run.steady.{k}": v for k, v in RULE.items()}))
