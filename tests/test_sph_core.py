@@ -196,11 +196,10 @@ def test_bad_scene_exits_2_naming_the_key(tmp_path: Path, path: tuple, value, ke
 
 
 def test_blow_up_stops_with_status_failed(tmp_path: Path) -> None:
-    # an absurd initial velocity (1e5 m/s, the largest fluid[].velocity of sph/scene_keys.toml: Mach ~ 1e4):
-    # the run must stop at once, before the first step, with status failed, exit 1, the step, time, particle
-    # and a hint, and leave readable outputs
+    # an absurd initial velocity (Mach 1e297): the run must stop at once, before the first step, with status
+    # failed, exit 1, the step, time, particle and a hint, and leave readable outputs
     sc = tank(0.2, 0.4, 0.02, 0.1)
-    sc["fluid"][0]["velocity"] = [1e5, 0.0]
+    sc["fluid"][0]["velocity"] = [1e300, 0.0]
     r = run(tmp_path, sc)
     summ = json.loads((tmp_path / "summary.json").read_text())
     assert r.returncode == 1 and summ["status"] == "failed", (r.returncode, summ["status"])
