@@ -97,7 +97,7 @@ def foam_wanted(Q: float, cell: float) -> dict:
     from foam_cases.parameters import Parameters  # noqa: PLC0415
 
     _, z = start_of(Q)
-    return Parameters.for_cell(cell, Q=Q, z=z, U0=0.0, L_res=5.0, grow=1.15).as_dict()
+    return Parameters.for_cell(cell, Q=Q, z=z).as_dict()  # the driver's defaults (geometry from meshes/weir.geo)
 
 
 def _json(path: Path) -> dict:
