@@ -15,8 +15,8 @@ from matplotlib.figure import Figure as _MplFigure  # the Agg canvas, without py
 
 from .analysis import Analysis
 from weirlab.rundir import staged_dir
-from weirlab.reference import (LOWER_RANGE, MEASURED_HEAD, UPPER_RANGE, WEIR_EQUATIONS, lower_nappe, measured_head,
-                        upper_nappe)
+from weirlab.reference import (FLUME_WIDTH, G, GAUGE_X, LOWER_RANGE, MEASURED_HEAD, UPPER_RANGE, WEIR_EQUATIONS,
+                               WEIR_HEIGHT, lower_nappe, measured_head, upper_nappe)
 from .scores import RunScores, profile_distance, score_run
 from .surfaces import foam_slice
 
@@ -106,7 +106,7 @@ def _fig_heads(analyses: list[Analysis], path: Path) -> str:
     fig, axes = _subplots(len(analyses), 1, (12, 2.6 * len(analyses)))
     for ax, a in zip(axes[:, 0], analyses):
         r = a.run
-        ax.plot(r.probe_t, r.probe_head, color=_COLORS[r.solver], lw=0.8, label="gauge record (x = -1.5 m)")
+        ax.plot(r.probe_t, r.probe_head, color=_COLORS[r.solver], lw=0.8, label=f"gauge record (x = {GAUGE_X:g} m)")
         ax.plot(a.profiles.t, a.profiles.head, "k.", ms=3, label="surface at the gauge (frames used)")
         ax.axvspan(*a.window, color="gold", alpha=0.3, label=f"window {_win(a)} ({a.window_source})")
         hm = measured_head(r.Q)
@@ -267,8 +267,8 @@ def _tables(scores: list[RunScores], pairs: list[dict]) -> list[tuple[str, list[
                       f"{_f(p['lower']['rms'])} / {_f(p['lower']['max'])}",
                       f"{_f(p['upper']['rms_m'])} / {_f(p['lower']['rms_m'])}"] for p in pairs]))
     qs = sorted({0.056, *MEASURED_HEAD, *[s.Q for s in scores if s.Q]})
-    out.append(("Weir equations: head [m] for Q = Cd (2/3) sqrt(2g) b h^1.5, P = 2.8 m, b = 0.2 m, "
-                "g = 9.81 m/s^2 (solved numerically)",
+    out.append((f"Weir equations: head [m] for Q = Cd (2/3) sqrt(2g) b h^1.5, P = {WEIR_HEIGHT:g} m, "
+                f"b = {FLUME_WIDTH:g} m, g = {G:g} m/s^2 (solved numerically)",
                 ["equation"] + [f"{q * 1000:g} l/s" for q in qs],
                 [[e.name] + [f"{e.head(q):.4f}" for q in qs] for e in WEIR_EQUATIONS]
                 + [["measured (paper)"] + [_f(measured_head(q)) for q in qs]]))
@@ -380,7 +380,7 @@ def _html_table(header: list[str], rows: list[list[str]]) -> str:
 
 _INTRO = ("Free surfaces: OpenFOAM, the alpha.water = 0.5 iso-line of the mid-plane slice; SPH, the 0.5 iso-line "
           "of the fluid particle volume fraction sum_j V_j W(|x - x_j|, h) (cubic B-spline, h = the run's h/dx "
-          "times dx, grid dx/2). The head is the free-surface elevation above the crest at x = -1.5 m; the "
+          f"times dx, grid dx/2). The head is the free-surface elevation above the crest at x = {GAUGE_X:g} m; the "
           "upper / lower nappe are the top / bottom of the topmost water column on each vertical station. "
           "Profiles are time means over each run's window with their min-max envelope (the grey band of the "
           "paper's Figs. 6-7); Eq. 1 (cubic) is the upper nappe, Eq. 2 (quartic) the lower.")
@@ -407,7 +407,7 @@ def write_report(analyses: list[Analysis], out: str | Path, animate: bool = Fals
         if n:
             figs.append(Figure(n, "The same profiles normalised by the measured head at the run's discharge."))
         figs.append(Figure(_fig_heads(analyses, tmp / "heads.png"),
-                           "Head above the crest at x = -1.5 m over time; the averaging window shaded."))
+                           f"Head above the crest at x = {GAUGE_X:g} m over time; the averaging window shaded."))
         for k, a in enumerate(analyses):
             if a.run.solver == "sph" and a.occupancy is not None:
                 figs.append(Figure(_fig_sph_particles(a, tmp / f"particles_sph_{k}_{_safe(a.run.name)}.png"),
