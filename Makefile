@@ -12,7 +12,7 @@ THREADS  ?= 2         # OpenMP threads for the SPH core
 T_END    ?=           # simulated time [s]; empty: the scene's default
 RUN      ?=           # run directory; empty: runs/<solver>/<case>-<resolution>
 OUT      ?= reports/default   # report directory
-JOBS     ?= 1         # make rating: runs at a time (Dask workers, one single-threaded run each)
+JOBS     ?= 1         # make rating, make sweep: runs at a time (Dask workers through studies/engine.py)
 
 PY      := .venv/bin/python
 CC      ?= gcc
@@ -122,8 +122,8 @@ report: build/sph .venv/.installed  ## the main job: coarse SPH + coarse OpenFOA
 	@test -f runs/foam/A2-cell0.04/summary.json || $(MAKE) --no-print-directory run-foam
 	$(PY) -m compare runs/sph/A2-dx0.04-trim runs/foam/A2-cell0.04 -o $(OUT)
 
-sweep: build/sph .venv/.installed  ## speed-accuracy ladder of both solvers, and its report page
-	$(PY) -m studies sweep --threads $(THREADS) -o reports/sweep
+sweep: build/sph .venv/.installed  ## speed-accuracy ladder of both solvers, and its report page (JOBS=N rungs at a time)
+	$(PY) -m studies sweep --threads $(THREADS) --jobs $(JOBS) -o reports/sweep
 
 weir-runs: build/sph .venv/.installed  ## SPH weir runs for the validation page: Table 1 + 56/133/200 l/s at DX (a list) into runs/sph/
 	$(PY) -m studies weir-runs --dx $(DX) --domain $(DOMAIN) --threads $(THREADS) $(if $(strip $(START)),--start $(START))

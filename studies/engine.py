@@ -23,6 +23,11 @@ Guarantees (tests/test_engine.py):
   process group after twice that), jobs not started are not started, the workers are closed, and each job is
   reported (``interrupted``: its run directory is kept; the next study reruns it). A solver whose worker dies
   gets SIGTERM from the kernel (``PR_SET_PDEATHSIG``) and stops the same way.
+- A job with a wall cap (``Job.cap_s``) is stopped when it has run that long, as on a signal (SIGINT, the
+  solver writes summary.json status ``interrupted``, its run directory is kept): status ``capped``. The sweep
+  uses it for its short runs.
+- Each result carries the job's CPU seconds (``JobResult.cpu_s``: the solver and its children, all threads),
+  measured by the process that ran it (one job at a time per worker).
 - The results are those of running the jobs one after the other: each job is its own process with its own
   thread count, and the results come back in the order of ``jobs``.
 """
@@ -32,6 +37,7 @@ import contextlib
 import ctypes
 import json
 import os
+import resource
 import signal
 import subprocess
 import sys
@@ -45,7 +51,7 @@ FINISHED = ("steady", "completed", "ok")  # summary.json statuses of a finished 
 GRACE_S = 60.0  # [s] after SIGINT, a solver gets SIGTERM; after twice that, SIGKILL to its process group
 POLL_S = 0.5  # [s] how often a running job checks for a stop
 
-Status = Literal["reused", "done", "failed", "interrupted"]
+Status = Literal["reused", "done", "failed", "interrupted", "capped"]
 
 
 @dataclass(frozen=True)
@@ -61,6 +67,8 @@ class Job:
     log: Path | None = None
     force: tuple[str, ...] = ("--force",)  # appended when run_dir holds an unfinished run of the solver
     resume: tuple[str, ...] | None = None  # the command instead, when run_dir holds an interrupted run
+    cap_s: float | None = None  # [s] wall time after which the job is stopped (status capped); None: no cap
+    reuse: bool = True  # False: run even when run_dir holds a finished run (the caller has judged it)
 
     @property
     def log_path(self) -> Path:
@@ -75,8 +83,8 @@ class Job:
         return d if isinstance(d, dict) else {}
 
     def finished(self) -> bool:
-        """The run directory holds a finished run."""
-        return self.summary().get("status") in FINISHED
+        """The run directory holds a finished run that the job reuses."""
+        return self.reuse and self.summary().get("status") in FINISHED
 
 
 @dataclass(frozen=True)
@@ -86,6 +94,7 @@ class JobResult:
     returncode: int | None  # the command's exit status (None: reused, or never started)
     message: str = ""
     wall_s: float | None = None  # [s] wall time of the command (None: reused or not started)
+    cpu_s: float | None = None  # [s] CPU time of the command and its children (None: reused or not started)
 
 
 @dataclass
@@ -132,6 +141,7 @@ def execute(job: Job, stop: Callable[[], bool] = lambda: False) -> JobResult:
         argv += list(job.force)
     env = dict(os.environ, OMP_NUM_THREADS=str(job.threads))
     job.log_path.parent.mkdir(parents=True, exist_ok=True)
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)  # this process runs one job at a time
     t0 = time.monotonic()
     with open(job.log_path, "w") as log:
         log.write("$ " + " ".join(argv) + "\n")
@@ -139,6 +149,7 @@ def execute(job: Job, stop: Callable[[], bool] = lambda: False) -> JobResult:
         proc = subprocess.Popen(argv, cwd=job.cwd, env=env, stdout=log, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, start_new_session=True, preexec_fn=_child_setup)
         t_stop = None
+        capped = False
         sent = 0
         try:
             while True:
@@ -147,7 +158,9 @@ def execute(job: Job, stop: Callable[[], bool] = lambda: False) -> JobResult:
                     break
                 except subprocess.TimeoutExpired:
                     pass
-                if t_stop is None and stop():
+                if t_stop is None and job.cap_s is not None and time.monotonic() - t0 > job.cap_s:
+                    capped = True
+                if t_stop is None and (capped or stop()):
                     t_stop = time.monotonic()
                     _signal(proc, signal.SIGINT, group=False)
                 if t_stop is not None:
@@ -167,13 +180,19 @@ def execute(job: Job, stop: Callable[[], bool] = lambda: False) -> JobResult:
                 proc.wait()
             raise
     wall = time.monotonic() - t0
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
     rc = proc.returncode
+    if capped:
+        return JobResult(job, "capped", rc, f"stopped at its wall cap of {job.cap_s:g} s; {job.run_dir} kept",
+                         wall, cpu)
     if t_stop is not None or (rc is not None and rc in (128 + signal.SIGINT, 128 + signal.SIGTERM, -signal.SIGINT,
                                                          -signal.SIGTERM) and stop()):
-        return JobResult(job, "interrupted", rc, f"stopped (exit status {rc}); {job.run_dir} kept", wall)
+        return JobResult(job, "interrupted", rc, f"stopped (exit status {rc}); {job.run_dir} kept", wall, cpu)
     if rc == 0:
-        return JobResult(job, "done", rc, f"{job.run_dir}: {job.summary().get('status', 'no summary.json')}", wall)
-    return JobResult(job, "failed", rc, _failure_message(job), wall)
+        return JobResult(job, "done", rc, f"{job.run_dir}: {job.summary().get('status', 'no summary.json')}", wall,
+                         cpu)
+    return JobResult(job, "failed", rc, _failure_message(job), wall, cpu)
 
 
 def _signal(proc: subprocess.Popen, sig: int, group: bool) -> None:
@@ -215,6 +234,8 @@ def _check(jobs: list[Job]) -> None:
             raise ValueError(f"job {j.name}: empty command")
         if j.threads < 1:
             raise ValueError(f"job {j.name}: threads must be >= 1 (got {j.threads})")
+        if j.cap_s is not None and not j.cap_s > 0:
+            raise ValueError(f"job {j.name}: cap_s must be > 0 [s] (got {j.cap_s})")
         r = Path(j.run_dir).resolve()
         if r in seen:
             raise ValueError(f"jobs {seen[r]} and {j.name} write the same run directory {j.run_dir}")
@@ -234,6 +255,39 @@ def slurm_cluster(threads: int = 1, **options):
     opts.setdefault("worker_extra_args", [])
     opts["worker_extra_args"] = list(opts["worker_extra_args"]) + ["--nthreads", "1"]
     return SLURMCluster(**opts)
+
+
+def add_cli_options(ap, what: str = "runs") -> None:
+    """The engine's options of a study's command line (--jobs, --cluster and the Slurm worker options); read
+    them back with ``cli_options``."""
+    ap.add_argument("--jobs", type=int, default=1, metavar="N",
+                    help=f"{what} at a time (Dask workers; default 1: one after the other, no cluster)")
+    ap.add_argument("--cluster", choices=("local", "slurm"), default="local",
+                    help="local: a LocalCluster of --jobs single-threaded workers; slurm: a SLURMCluster of "
+                         "--jobs Slurm jobs (dask_jobqueue)")
+    ap.add_argument("--queue", help="Slurm partition (SLURMCluster queue)")
+    ap.add_argument("--account", help="Slurm account (SLURMCluster account)")
+    ap.add_argument("--walltime", default="02:00:00", help="Slurm time limit of each worker job (default %(default)s)")
+    ap.add_argument("--memory", default="4GB", help="memory of each Slurm worker job (default %(default)s)")
+    ap.add_argument("--sbatch", action="append", default=[], metavar="DIRECTIVE",
+                    help="an extra #SBATCH directive, e.g. --sbatch=--constraint=skylake (repeatable)")
+
+
+def cli_options(a) -> dict:
+    """``run_jobs`` keywords (workers, cluster and the SLURMCluster options) from the options of
+    ``add_cli_options``; ValueError names a bad one."""
+    if a.jobs < 1:
+        raise ValueError(f"--jobs: must be >= 1 (got {a.jobs})")
+    o: dict = {"workers": a.jobs, "cluster": a.cluster}
+    if a.cluster == "slurm":
+        o.update(walltime=a.walltime, memory=a.memory)
+        if a.queue:
+            o["queue"] = a.queue
+        if a.account:
+            o["account"] = a.account
+        if a.sbatch:
+            o["job_extra_directives"] = list(a.sbatch)
+    return o
 
 
 def _remote(job: Job, event_name: str) -> JobResult:

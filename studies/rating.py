@@ -42,7 +42,7 @@ from weirlab.reference import (FLUME_WIDTH, G, MEASURED_HEAD, WEIR_EQUATIONS, WE
 # --------------------------------------------------------------------------------------------------------------
 
 from weirlab.rundir import staged_dir
-from .engine import Job, JobResult, run_jobs
+from .engine import Job, JobResult, add_cli_options, cli_options, run_jobs
 from .sweep.matching import foam_matches, sph_matches  # the same reuse rule as the sweep's
 
 REPO = Path(__file__).resolve().parent.parent
@@ -447,17 +447,8 @@ def _parser() -> argparse.ArgumentParser:
                          "default: runs/)")
     ap.add_argument("--new-runs", type=Path, default=REPO / "runs", metavar="DIR",
                     help="where new runs go: DIR/sph/NAME, DIR/foam/NAME (default: runs/)")
-    ap.add_argument("--jobs", type=int, default=1, metavar="N", help="runs at a time (Dask workers; default 1)")
     ap.add_argument("--threads", type=int, default=1, help="OpenMP threads of each SPH run (default 1)")
-    ap.add_argument("--cluster", choices=("local", "slurm"), default="local",
-                    help="local: a LocalCluster of --jobs single-threaded workers; slurm: a SLURMCluster of "
-                         "--jobs Slurm jobs (dask_jobqueue)")
-    ap.add_argument("--queue", help="Slurm partition (SLURMCluster queue)")
-    ap.add_argument("--account", help="Slurm account (SLURMCluster account)")
-    ap.add_argument("--walltime", default="02:00:00", help="Slurm time limit of each worker job (default %(default)s)")
-    ap.add_argument("--memory", default="4GB", help="memory of each Slurm worker job (default %(default)s)")
-    ap.add_argument("--sbatch", action="append", default=[], metavar="DIRECTIVE",
-                    help="an extra #SBATCH directive, e.g. --sbatch=--constraint=skylake (repeatable)")
+    add_cli_options(ap)
     ap.add_argument("-o", "--out", type=Path, default=REPO / "reports" / "rating", metavar="DIR",
                     help="the page (default: reports/rating; an earlier rating page is replaced as a whole)")
     ap.add_argument("--check", action="store_true", help="print which runs would be reused and which run, then stop")
@@ -471,30 +462,18 @@ def _validate(a: argparse.Namespace) -> None:
                 raise UsageError(f"{key}: must be a finite number > 0 (got {v})")
     if len(set(round(q, 9) for q in a.Q)) != len(a.Q):
         raise UsageError(f"--Q: a discharge is given twice (got {' '.join(map(str, a.Q))})")
-    if a.jobs < 1:
-        raise UsageError(f"--jobs: must be >= 1 (got {a.jobs})")
     if a.threads < 1:
         raise UsageError(f"--threads: must be >= 1 (got {a.threads})")
-
-
-def slurm_options(a: argparse.Namespace) -> dict:
-    o: dict = {"walltime": a.walltime, "memory": a.memory}
-    if a.queue:
-        o["queue"] = a.queue
-    if a.account:
-        o["account"] = a.account
-    if a.sbatch:
-        o["job_extra_directives"] = list(a.sbatch)
-    return o
 
 
 def main(argv: list[str] | None = None) -> int:
     a = _parser().parse_args(argv)
     try:
         _validate(a)
+        engine = cli_options(a)
         plans = plan(sorted(a.Q), a.solvers, a.dx, a.domain, a.cell, a.runs or [REPO / "runs"], a.new_runs,
                      a.threads)
-    except UsageError as exc:
+    except (UsageError, ValueError) as exc:
         print(f"studies.rating: {exc}", file=sys.stderr)
         return 2
     except Exception as exc:  # the solvers' front ends refuse a value (a bad scene override, a bad parameter)
@@ -510,8 +489,7 @@ def main(argv: list[str] | None = None) -> int:
     def said(r: JobResult) -> None:
         print(f"studies.rating: {r.job.name}: {r.status}" + (f" ({r.message})" if r.message else ""), flush=True)
 
-    results = run_jobs(jobs, workers=a.jobs, cluster=a.cluster, on_result=said,
-                       **(slurm_options(a) if a.cluster == "slurm" else {}))
+    results = run_jobs(jobs, on_result=said, **engine)
     by_dir = {str(r.job.run_dir): r for r in results}
     points = [point_of(p, by_dir.get(str(p.run))) for p in plans]
     meta = {"dx": a.dx, "domain": a.domain, "cell": a.cell, "commit": _commit(),

@@ -213,3 +213,33 @@ def test_slurm_cluster_is_built_with_the_options_without_submitting():
                  "#SBATCH --constraint=skylake", "--nthreads 1", "distributed.cli.dask_worker"):
         assert want in s, s
     assert "--memory-limit 8.00GB" in s or "--memory-limit 7.45GiB" in s, s
+
+
+def test_a_job_past_its_wall_cap_is_stopped_and_kept(fake: Path, tmp_path: Path):
+    """Yardstick: a 120 s job with a 1 s cap ends within 30 s as 'capped', its solver having written
+    summary.json status 'interrupted' (the run directory kept); an uncapped job's result carries its CPU time
+    (> 0, below its wall time on one thread plus the start of Python)."""
+    root = tmp_path / "r"
+    j = Job("slow", (sys.executable, str(fake), "--sleep", "120", "-o", str(root / "slow")), root / "slow", cap_s=1.0)
+    t0 = time.monotonic()
+    (r,) = run_jobs([j])
+    assert time.monotonic() - t0 < 30
+    assert r.status == "capped" and "wall cap" in r.message, r.message
+    assert json.loads((j.run_dir / "summary.json").read_text())["status"] == "interrupted"
+    assert (j.run_dir / "started").is_file()
+    (r,) = run_jobs(_jobs(fake, root, ns=(200000,)))
+    assert r.status == "done" and r.cpu_s is not None and 0.0 < r.cpu_s < r.wall_s + 1.0, r
+    with pytest.raises(ValueError, match="cap_s"):
+        run_jobs([Job("bad", j.argv, root / "bad", cap_s=0.0)])
+
+
+def test_a_job_that_does_not_reuse_runs_over_a_finished_run(fake: Path, tmp_path: Path):
+    """Yardstick: Job.reuse = False (the sweep judges a run directory itself) reruns a finished run (its
+    out.txt is rewritten) where the default reuses it."""
+    (j,) = _jobs(fake, tmp_path, ns=(70,))
+    assert run_jobs([j])[0].status == "done"
+    assert run_jobs([j])[0].status == "reused"
+    (j.run_dir / "out.txt").write_text("stale\n")
+    again = Job(j.name, (*j.argv, "--force"), j.run_dir, reuse=False)
+    (r,) = run_jobs([again])
+    assert r.status == "done" and (j.run_dir / "out.txt").read_text() != "stale\n"

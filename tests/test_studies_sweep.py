@@ -95,6 +95,35 @@ def test_ladder_runs_coarse_first_and_every_series():
     assert len(rungs) == 3 * 2 + 2
 
 
+def test_ladder_dispatches_each_resolution_as_one_wave_of_engine_jobs(monkeypatch, tmp_path):
+    """Yardstick: the rungs of one resolution go to studies.engine together (with the engine options the
+    command line gave), coarse waves first, each job capped at the rung's wall budget and judging its own
+    run directory (reuse off: the sweep matched it); the points come back in the ladder's order."""
+    import importlib
+
+    from studies.engine import JobResult
+    lad = importlib.import_module("studies.sweep.ladder")  # the module (studies.sweep.ladder is the function)
+
+    calls = []
+
+    def fake_run_jobs(jobs, **kw):
+        calls.append(([j.name for j in jobs], [j.cap_s for j in jobs], [j.reuse for j in jobs], kw))
+        return [JobResult(j, "done", 0, "", 1.0, 1.0) for j in jobs]
+
+    monkeypatch.setattr(lad, "run_jobs", fake_run_jobs)
+    monkeypatch.setattr(lad, "_point_of_job",
+                        lambda o, r, d, job, res: sweep.Point(r.solver, r.scene, r.resolution, "failed", note="fake"))
+    o = sweep.Options(sph_dx=(0.04, 0.02), foam_cell=(0.04, 0.02), reuse=False, runs_dir=tmp_path,
+                      engine={"workers": 2, "cluster": "local"}, budget_s=100.0)
+    points = lad.run_ladder(o)
+    assert [len(names) for names, *_ in calls] == [3, 3]
+    assert all(kw == {"workers": 2, "cluster": "local"} for *_, kw in calls)
+    assert all(c == 100.0 for _, caps, _, _ in calls for c in caps)  # no prediction: the budget
+    assert not any(r for _, _, reuse, _ in calls for r in reuse)
+    assert [(p.solver, p.scene, p.resolution) for p in points] == \
+        [(r.solver, r.scene, r.resolution) for r in sweep.ladder(o)]
+
+
 def test_sph_reuse_matches_the_resolved_scene_but_not_another_dx(tmp_path):
     wanted = sweep.sph_wanted("A2", sweep.Rung("sph", "trim", 0.08))
     assert wanted is not None and wanted["numerics"]["dx"] == 0.08

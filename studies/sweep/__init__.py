@@ -22,12 +22,12 @@ Writes DIR/index.html (self-contained), DIR/sweep.md, DIR/sweep.png, DIR/sweep.j
 written under a temporary name and renamed at the end.
 
 Modules: model (rungs, points, fits, work records, estimates, scores), matching (which run directory holds a
-rung), launch (a solver's CLI under a time cap), ladder (the rungs run, reused or estimated), page (the
-report), cli.
+rung), launch (a rung's solver command line), ladder (the rungs run through studies.engine, reused or
+estimated), page (the report), cli.
 """
 from .cli import main
 from .ladder import Options, ladder, run_ladder
-from .launch import Launch, launch
+from .launch import foam_command, sph_command
 from .matching import foam_matches, foam_wanted, sph_matches, sph_wanted
 from .model import _K_DEFAULT, _SWEEP_Q  # noqa: F401 (the tests set and read them)
 from .model import (DEFAULT_FOAM_CELL, DEFAULT_SPH_DX, PAPER_CORE_S, PAPER_DX, PAPER_PARTICLES,
@@ -35,7 +35,7 @@ from .model import (DEFAULT_FOAM_CELL, DEFAULT_SPH_DX, PAPER_CORE_S, PAPER_DX, P
                     foam_work, loglog_slope, paper_point, predict_core_s, score_points, sph_point, sph_work)
 from .page import write_sweep_report
 
-__all__ = ["main", "Options", "ladder", "run_ladder", "Launch", "launch", "foam_matches", "foam_wanted",
+__all__ = ["main", "Options", "ladder", "run_ladder", "sph_command", "foam_command", "foam_matches", "foam_wanted",
            "sph_matches", "sph_wanted", "DEFAULT_FOAM_CELL", "DEFAULT_SPH_DX", "PAPER_CORE_S", "PAPER_DX",
            "PAPER_PARTICLES", "Point", "Rung", "apply_fits", "cheapest", "cost_exponent", "estimate_from_short",
            "fit_order", "foam_point", "foam_work", "loglog_slope", "paper_point", "predict_core_s", "score_points",

@@ -12,6 +12,7 @@ from compare.cli import check_out
 from compare.readers import RunError, read_run
 from weirlab.reference import CASES
 
+from ..engine import add_cli_options, cli_options
 from .ladder import Options, run_ladder, say
 from .launch import REPO
 from .model import DEFAULT_FOAM_CELL, DEFAULT_SPH_DX, _SWEEP_Q, Point, Rung, apply_fits, foam_point, score_points, sph_point
@@ -67,6 +68,7 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--reuse-from", type=Path, action="append", default=[], metavar="DIR",
                     help="also look for matching runs in DIR (repeatable)")
     ap.add_argument("--threads", type=int, default=2, help="SPH OpenMP threads (default %(default)s)")
+    add_cli_options(ap, "rungs of one resolution")
     ap.add_argument("--max-frames", type=int, default=40, help="frames per run scored (default %(default)s)")
     ap.add_argument("--runs", nargs="+", type=Path, metavar="RUN",
                     help="score these run directories only (no ladder; each run measured as it is)")
@@ -108,6 +110,10 @@ def main(argv: list[str] | None = None) -> int:
         foam_cell = _floats(a.foam_cell, "--foam-cell")
     except SystemExit as e:
         return int(e.code)
+    try:
+        engine = cli_options(a)
+    except ValueError as exc:
+        return _usage_error(str(exc))
     _SWEEP_Q[:] = [CASES[a.case].Q]
     meta = {"argv": list(argv) if argv is not None else sys.argv[1:]}
     try:
@@ -122,7 +128,8 @@ def main(argv: list[str] | None = None) -> int:
     else:
         o = Options(a.case, solvers, scenes, sph_dx, foam_cell, a.budget_s, a.short_s, a.reuse, not a.no_run,
                     a.runs_dir if a.runs_dir.is_absolute() else Path.cwd() / a.runs_dir,
-                    tuple(p if p.is_absolute() else Path.cwd() / p for p in a.reuse_from), a.threads, a.max_frames)
+                    tuple(p if p.is_absolute() else Path.cwd() / p for p in a.reuse_from), a.threads, a.max_frames,
+                    engine)
         def partial(pts: list[Point], rungs: list[Rung]) -> None:
             try:
                 score_points(pts, a.max_frames)

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
-import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -14,7 +13,10 @@ import numpy as np
 from weirlab.readers import read_summary
 from weirlab.settle import RULE
 
-from .launch import REPO, foam_command, launch, sph_command
+from weirlab.rundir import write_atomic
+
+from ..engine import Job, JobResult, run_jobs
+from .launch import REPO, foam_command, sph_command
 from .matching import candidates, foam_matches, foam_wanted, settled_run, sph_matches, sph_wanted
 from .model import (DEFAULT_FOAM_CELL, DEFAULT_SPH_DX, Point, Rung, estimate_from_short, foam_clock, foam_point,
                     foam_work, predict_core_s, sph_point, sph_work)
@@ -35,6 +37,7 @@ class Options:
     reuse_from: tuple[Path, ...] = ()
     threads: int = 2
     max_frames: int = 40
+    engine: dict = field(default_factory=dict)  # run_jobs keywords: workers, cluster, the cluster's options
 
 
 def ladder(o: Options) -> list[Rung]:
@@ -72,9 +75,23 @@ def _eta(msg: str) -> None:
         sys.stderr.flush()
 
 
+def _waves(rungs: list[Rung]) -> list[list[tuple[int, Rung]]]:
+    """The rungs grouped by resolution, coarse first: the rungs of one wave are independent jobs (one per
+    solver and scene), each predicted from the coarser waves only."""
+    waves: list[list[tuple[int, Rung]]] = []
+    for i, r in enumerate(rungs):
+        if waves and waves[-1][0][1].resolution == r.resolution:
+            waves[-1].append((i, r))
+        else:
+            waves.append([(i, r)])
+    return waves
+
+
 def run_ladder(o: Options, on_point=None) -> list[Point]:
     """Run (or reuse, or estimate) every rung, coarse first; on_point(points, rungs) after each one (the
-    partial report)."""
+    partial report). The rungs of one resolution are dispatched together through studies.engine (o.jobs at
+    a time; o.engine: the cluster and its options); the points are those of running them one after the
+    other. A signal stops the study: KeyboardInterrupt."""
     rungs = ladder(o)
     points: list[Point] = []
     works: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -82,20 +99,22 @@ def run_ladder(o: Options, on_point=None) -> list[Point]:
               *o.reuse_from]
     cands = candidates(search) if o.reuse else []
     t_start = time.monotonic()
-    for i, r in enumerate(rungs):
-        same = [p for p in points if p.solver == r.solver and p.scene == r.scene]
-        head = f"[{i + 1}/{len(rungs)}] {r.label}"
-        d = _rung_dir(o, r)
-        p = None
-        if o.reuse:
-            p = _reuse(o, r, d, cands)
+    for wave in _waves(rungs):
+        found: dict[int, Point] = {}
+        planned: list[tuple[int, Rung, Path, Job]] = []
+        for i, r in wave:
+            same = [p for p in points if p.solver == r.solver and p.scene == r.scene]
+            head = f"[{i + 1}/{len(rungs)}] {r.label}"
+            d = _rung_dir(o, r)
+            p = _reuse(o, r, d, cands) if o.reuse else None
             if p is not None:
-                say(f"{head}: reused {p.path} ({p.kind}"
-                     + (f", {p.core_s:.0f} core-s" if p.core_s else "") + ")")
-        if p is None and not o.run:
-            p = Point(r.solver, r.scene, r.resolution, "skipped", note="no matching run (--no-run)")
-            say(f"{head}: skipped (no matching run, --no-run)")
-        if p is None:
+                say(f"{head}: reused {p.path} ({p.kind}" + (f", {p.core_s:.0f} core-s" if p.core_s else "") + ")")
+            elif not o.run:
+                p = Point(r.solver, r.scene, r.resolution, "skipped", note="no matching run (--no-run)")
+                say(f"{head}: skipped (no matching run, --no-run)")
+            if p is not None:
+                found[i] = p
+                continue
             pred = predict_core_s(same, r)
             nthreads = o.threads if r.solver == "sph" else 1
             pred_wall = pred / nthreads if pred else None
@@ -105,17 +124,27 @@ def run_ladder(o: Options, on_point=None) -> list[Point]:
                    (f", run to a settled head (stopped at {cap:.0f} s)" if full else
                     f" > budget {o.budget_s:.0f} s: short run of {cap:.0f} s, cost estimated")
             say(f"{head}: {what}")
-            _eta(f"sweep: rung {i + 1}/{len(rungs)}, {time.monotonic() - t_start:.0f} s so far")
-            p = _run_rung(o, r, d, cap)
-            say(f"{head}: {p.kind}" + (f", {p.core_s:.0f} core-s" if p.core_s else "")
-                 + (f" (t = {p.t_reached:.2f} s simulated)" if p.t_reached else "") + (f"; {p.note}" if p.note else ""))
-        if p.kind == "short" and p.core_s:
-            _finish_estimate(o, p, points, works)
-        points.append(p)
-        if p.kind == "measured" and p.path:
-            works[id(p)] = (sph_work(Path(p.path))[:2] if p.solver == "sph" else foam_work(Path(p.path)))
-        if on_point is not None and i + 1 < len(rungs):
-            on_point(points, rungs)
+            planned.append((i, r, d, _job(o, r, d, cap)))
+        if planned:
+            _eta(f"sweep: rungs {planned[0][0] + 1}-{planned[-1][0] + 1} of {len(rungs)}, "
+                 f"{time.monotonic() - t_start:.0f} s so far")
+            results = run_jobs([j for *_, j in planned], **o.engine)
+            if any(res.status == "interrupted" for res in results):
+                raise KeyboardInterrupt
+            for (i, r, d, job), res in zip(planned, results):
+                p = _point_of_job(o, r, d, job, res)
+                say(f"[{i + 1}/{len(rungs)}] {r.label}: {p.kind}" + (f", {p.core_s:.0f} core-s" if p.core_s else "")
+                    + (f" (t = {p.t_reached:.2f} s simulated)" if p.t_reached else "") + (f"; {p.note}" if p.note else ""))
+                found[i] = p
+        for i, _ in wave:  # in the order of the rungs, as one after the other
+            p = found[i]
+            if p.kind == "short" and p.core_s:
+                _finish_estimate(o, p, points, works)
+            points.append(p)
+            if p.kind == "measured" and p.path:
+                works[id(p)] = (sph_work(Path(p.path))[:2] if p.solver == "sph" else foam_work(Path(p.path)))
+            if on_point is not None and len(points) < len(rungs):
+                on_point(points, rungs)
     return points
 
 
@@ -157,25 +186,27 @@ def _short_point(r: Rung, d: Path, m: dict) -> Point:
     return p
 
 
-def _run_rung(o: Options, r: Rung, d: Path, cap: float) -> Point:
-    d.parent.mkdir(parents=True, exist_ok=True)
-    log = d.parent / f"{d.name}.log"
+def _job(o: Options, r: Rung, d: Path, cap: float) -> Job:
     cmd = sph_command(o.case, r, o.threads, d) if r.solver == "sph" else foam_command(o.case, r, d)
-    L = launch(cmd, cap, r.solver, log)
-    threads = o.threads if r.solver == "sph" else 1
-    if not L.stopped:
+    d.parent.mkdir(parents=True, exist_ok=True)
+    # the solvers' --force replaces only their own earlier run; the command already carries it
+    return Job(f"{o.case} {r.label}", tuple(cmd), d, threads=o.threads if r.solver == "sph" else 1, cwd=REPO,
+               force=(), cap_s=cap, reuse=False)  # the sweep matched (or refused) what run_dir holds
+
+
+def _point_of_job(o: Options, r: Rung, d: Path, job: Job, res: JobResult) -> Point:
+    threads = job.threads
+    if res.status != "capped":
         p = sph_point(d, r) if r.solver == "sph" else foam_point(d, r)
-        p.cpu_s = p.cpu_s or L.cpu_s
-        if p.kind != "measured" and L.rc not in (0, None) and p.kind != "failed":
+        p.cpu_s = p.cpu_s or res.cpu_s
+        if p.kind != "measured" and res.returncode not in (0, None) and p.kind != "failed":
             p.kind = "failed"
-            p.note = f"exit status {L.rc}; see {log}"
+            p.note = f"exit status {res.returncode}; see {job.log_path}"
         return p
-    m = {"kind": "short", "wall_s": L.wall_s, "cpu_s": L.cpu_s, "threads": threads, "cap_s": cap,
-         "command": cmd, "when": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
+    m = {"kind": "short", "wall_s": res.wall_s, "cpu_s": None, "threads": threads, "cap_s": job.cap_s,
+         "command": list(job.argv), "when": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
     if d.is_dir():
-        tmp = d / "sweep_rung.json.tmp"
-        tmp.write_text(json.dumps(m, indent=1))
-        os.replace(tmp, d / "sweep_rung.json")
+        write_atomic(d / "sweep_rung.json", json.dumps(m, indent=1))
     return _short_point(r, d, m)
 
 
