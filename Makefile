@@ -132,7 +132,7 @@ validation: .venv/.installed  ## docs/validation.md: every head of the runs in r
 	$(PY) -m compare validation
 
 rating: build/sph .venv/.installed  ## the rating curve (56-200 l/s, SPH + VOF, runs reused when found) and its page in reports/rating/ (JOBS=N at a time)
-	$(PY) -m studies.rating --jobs $(JOBS) --dx $(DX) --domain $(DOMAIN) --cell $(CELL)
+	$(PY) -m studies.rating --jobs $(JOBS) --dx $(DX) --domain $(DOMAIN) --cell $(CELL) $(if $(strip $(START)),--start $(START))
 
 bench: build/sph  ## SPH throughput (particle-steps/s per thread count, 2-thread speed-up); not a test
 	$(PY) -m sph bench

@@ -61,6 +61,7 @@ _SPEC: list[tuple[str, str, str, str]] = [
     ("Mesh (meshes/weir.geo, dim3 = 1)", "lc", "m", "cell size in the band above the crest (free surface, nappe)"),
     ("", "lc_far", "m", "largest cell, far from the surface and the jet"),
     ("", "lc_plate", "m", "width of the cells beside the plate"),
+    ("", "lc_jet", "m", "largest cell downstream of the plate, where the nappe falls"),
     ("", "grow", "-", "size ratio of neighbouring cells in the graded blocks"),
     ("Fluids (water and air at 20 C)", "rho_water", "kg/m^3", "water density"),
     ("", "nu_water", "m^2/s", "water kinematic viscosity"),
@@ -114,6 +115,7 @@ class Parameters:
     lc: float = 0.04
     lc_far: float = 0.16
     lc_plate: float = 0.02
+    lc_jet: float = 0.08
     grow: float = 1.15
     rho_water: float = 1000.0
     nu_water: float = 1e-6
@@ -133,9 +135,10 @@ class Parameters:
     @classmethod
     def for_cell(cls, lc: float, **kw) -> "Parameters":
         """Parameters whose mesh sizes follow the surface cell size lc: lc_far = max(4 lc, 0.12 m)
-        (capped at 0.16 m), lc_plate = lc/2."""
-        far = min(max(4.0 * lc, 0.12), 0.16) if lc > 0 else lc
-        return cls(lc=lc, lc_far=max(far, lc), lc_plate=lc / 2.0, **kw)
+        (capped at 0.16 m), lc_plate = lc/2, lc_jet = 2 lc (at most lc_far): the nappe falls through cells no
+        larger than twice the surface's (foam_cases/README.md, "The nappe and the mesh")."""
+        far = max(min(max(4.0 * lc, 0.12), 0.16) if lc > 0 else lc, lc)
+        return cls(lc=lc, lc_far=far, lc_plate=lc / 2.0, lc_jet=min(2.0 * lc, far), **kw)
 
     def validate(self, source: str = "parameters") -> None:
         """Raise ParameterError naming the key and the value of the first bad one."""
@@ -151,13 +154,13 @@ class Parameters:
                     and math.isfinite(v)):
                 bad(f.name, "must be a finite number")
         for key in ("Q", "z", "P", "L_res", "t_plate", "x_down", "y_top", "width", "lc", "lc_far",
-                    "lc_plate", "rho_water", "nu_water", "rho_air", "nu_air", "g", "endTime",
+                    "lc_plate", "lc_jet", "rho_water", "nu_water", "rho_air", "nu_air", "g", "endTime",
                     "writeInterval", "probeInterval", "maxCo", "maxAlphaCo", "maxDeltaT", "alphaTol"):
             v = getattr(self, key)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 bad(key, "must be a finite number > 0")
         for key, hi in (("Q", 100.0), ("z", 1e3), ("P", 1e3), ("L_res", 1e3), ("t_plate", 1.0), ("x_down", 1e3),
-                        ("y_top", 1e3), ("width", 1e3), ("lc", 10.0), ("lc_far", 100.0), ("lc_plate", 10.0),
+                        ("y_top", 1e3), ("width", 1e3), ("lc", 10.0), ("lc_far", 100.0), ("lc_plate", 10.0), ("lc_jet", 100.0),
                         ("grow", 10.0), ("rho_water", 1e5), ("rho_air", 1e5), ("nu_water", 10.0), ("nu_air", 10.0),
                         ("sigma", 1e3), ("g", 1e3), ("maxCo", 1e3), ("maxAlphaCo", 1e3), ("maxDeltaT", 10.0),
                         ("alphaTol", 1.0), ("endTime", MAX_END_TIME)):
@@ -185,6 +188,8 @@ class Parameters:
                 f"need y_down < y_vent_bottom <= y_vent_top < 0 (y_vent_top = {self.y_vent_top})")
         if self.lc_far < self.lc:
             bad("lc_far", f"must be >= lc = {self.lc}")
+        if self.lc_jet < self.lc:
+            bad("lc_jet", f"must be >= lc = {self.lc}")
         if self.lc > self.y_top / 4:
             bad("lc", f"must resolve the band above the crest (<= y_top/4 = {self.y_top / 4})")
         if not self.grow >= 1.0:
@@ -201,10 +206,13 @@ class Parameters:
                 "or address-space limit): a larger cell size")
 
     def cells_estimate(self) -> float:
-        """Cells of the graded mesh (measured: 2,829 / 6,049 / 11,304 at lc = 4 / 2 / 1 cm for the paper's
-        domain, about 113 / lc), scaled with the domain's extent and the finest of lc and 2 lc_plate."""
+        """Cells of the graded mesh, an upper bound for the memory check (measured for the paper's domain with
+        for_cell: 3,409 / 9,414 / 14,529 / 27,244 at lc = 4 / 2 / 1.5 / 1 cm): the graded part, about
+        125 / lc scaled with the domain's extent and the finest of lc and 2 lc_plate, plus the region
+        downstream of the plate in cells of lc_jet."""
         ext = (self.L_res + self.x_down + self.P + self.y_top) / 10.3
-        return 125.0 * ext / min(self.lc, 2.0 * self.lc_plate) + 1000.0
+        jet = self.x_down * (self.y_top - self.y_down) / self.lc_jet ** 2
+        return 125.0 * ext / min(self.lc, 2.0 * self.lc_plate) + jet + 1000.0
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)

@@ -27,6 +27,9 @@ DefineConstant[
   lc_plate = {lc/2,   Name "Parameters/lc_plate width of the cells beside the plate (3D mesh) [m]"},
   grow     = {1.15,   Name "Parameters/grow size ratio of neighbouring cells where the 3D mesh is graded [-]"}
 ];
+DefineConstant[
+  lc_jet   = {2*lc,   Name "Parameters/lc_jet largest cell downstream of the plate, where the nappe falls (3D mesh) [m]"}
+];
 
 If (dim3 == 0)
   // Outline, counter-clockwise, the plate being a notch of width t_plate between the two regions.
@@ -61,11 +64,11 @@ Else
   // faces are all aligned with x and y. Cells are lc high in the band above the crest (y in [0, y_top]:
   // the free surface, the nappe, the crest), lc_plate wide beside the plate, and grow geometrically
   // (ratio grow) away from the crest, in x up to the inlet and down to x_down, in y down to the floor and
-  // the outlet, up to lc_far. Blocks, x: [-L_res, -Gxu] uniform, [-Gxu, 0] graded, [0, t_plate] the crest
+  // the outlet, up to lc_far (downstream of the plate, where the nappe falls, up to lc_jet). Blocks, x: [-L_res, -Gxu] uniform, [-Gxu, 0] graded, [0, t_plate] the crest
   // column (one cell), [t_plate, t_plate + Gxd] graded, [.., x_down] uniform;
   // y upstream: [-P, -Gyu] uniform, [-Gyu, 0] graded, [0, y_top] uniform lc; downstream the same with y_down.
-  If (y_down >= 0 || lc_far < lc || lc_plate <= 0 || grow < 1.0)
-    Error("weir.geo: need y_down < 0, lc_far >= lc, lc_plate > 0, grow >= 1 (got y_down=%g lc_far=%g lc_plate=%g grow=%g)", y_down, lc_far, lc_plate, grow);
+  If (y_down >= 0 || lc_far < lc || lc_jet < lc || lc_plate <= 0 || grow < 1.0)
+    Error("weir.geo: need y_down < 0, lc_far >= lc, lc_jet >= lc, lc_plate > 0, grow >= 1 (got y_down=%g lc_far=%g lc_jet=%g lc_plate=%g grow=%g)", y_down, lc_far, lc_jet, lc_plate, grow);
   EndIf
   gr = grow; If (gr < 1.000001) gr = 1.000001; EndIf
   // graded run from size a to size lc_far: n cells, length a (gr^n - 1)/(gr - 1), at most 0.6 of the side
@@ -73,8 +76,13 @@ Else
   nyg = Ceil(Log(lc_far/lc)/Log(gr));       If (nyg < 1) nyg = 1; EndIf
   Gx = lc_plate*(gr^nxg - 1)/(gr - 1);
   Gy = lc*(gr^nyg - 1)/(gr - 1);
-  Gxu = Min(Gx, 0.6*L_res);  Gxd = Min(Gx, 0.6*(x_down - t_plate));
-  Gyu = Min(Gy, 0.6*P);      Gyd = Min(Gy, 0.6*(-y_down));
+  // downstream of the plate (the nappe) the cells grow up to lc_jet instead of lc_far
+  nxgd = Ceil(Log(lc_jet/lc_plate)/Log(gr)); If (nxgd < 1) nxgd = 1; EndIf
+  nygd = Ceil(Log(lc_jet/lc)/Log(gr));       If (nygd < 1) nygd = 1; EndIf
+  Gxj = lc_plate*(gr^nxgd - 1)/(gr - 1);
+  Gyj = lc*(gr^nygd - 1)/(gr - 1);
+  Gxu = Min(Gx, 0.6*L_res);  Gxd = Min(Gxj, 0.6*(x_down - t_plate));
+  Gyu = Min(Gy, 0.6*P);      Gyd = Min(Gyj, 0.6*(-y_down));
   X0 = -L_res; X1 = -Gxu; X2 = 0; X3 = t_plate; X4 = t_plate + Gxd; X5 = x_down;
   Y0 = -P; Y1 = -Gyu; Y2 = 0; Y3 = y_top; D0 = y_down; D1 = -Gyd;
   // upstream points 100 + 10 i + j (x: X0 X1 X2, y: Y0 Y1 Y2 Y3); downstream 200 + 10 i + j (x: X3 X4 X5, y: D0 D1 Y2 Y3)
@@ -107,13 +115,14 @@ Else
   EndFor
   Transfinite Curve{1000:1003} = Ceil((L_res - Gxu)/lc_far) + 1;
   Transfinite Curve{1010:1013} = nxg + 1 Using Progression gr;
-  Transfinite Curve{2000:2003} = nxg + 1 Using Progression gr;
-  Transfinite Curve{2010:2013} = Ceil((x_down - t_plate - Gxd)/lc_far) + 1;
+  Transfinite Curve{2000:2003} = nxgd + 1 Using Progression gr;
+  Transfinite Curve{2010:2013} = Ceil((x_down - t_plate - Gxd)/lc_jet) + 1;
   Transfinite Curve{1022, 1023} = 2;
   Transfinite Curve{1100, 1110, 1120} = Ceil((P - Gyu)/lc_far) + 1;
-  Transfinite Curve{1101, 1111, 1121, 2101, 2111, 2121} = nyg + 1 Using Progression gr;
+  Transfinite Curve{1101, 1111, 1121} = nyg + 1 Using Progression gr;
+  Transfinite Curve{2101, 2111, 2121} = nygd + 1 Using Progression gr;
   Transfinite Curve{1102, 1112, 1122, 2102, 2112, 2122} = Ceil(y_top/lc) + 1;
-  Transfinite Curve{2100, 2110, 2120} = Ceil((-y_down - Gyd)/lc_far) + 1;
+  Transfinite Curve{2100, 2110, 2120} = Ceil((-y_down - Gyd)/lc_jet) + 1;
   // blocks, each loop starting with its bottom side (so the extruded laterals come bottom, right, top, left)
   // upstream (i, j): surface 10 + 3 i + j; crest: 16; downstream (i, j): 17 + 3 i + j
   sv[] = {1, -1, 1};                               // vertical line direction per row: up, down, up

@@ -39,6 +39,14 @@ CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))  # the C core (m
 SCENES = Path(__file__).resolve().parent / "scenes"
 WEIR_SCENE = SCENES / "weir.toml"
 WARM_T_MIN = 2.0  # [s] the steady rule's t_min after a warm start (weirlab.settle.RULE otherwise): no filling to wait for
+
+
+def start_overrides(start: str) -> list[str]:
+    """The scene overrides of ``--start``: weir.start, and after a warm start the steady rule's t_min."""
+    ov = [f'weir.start="{start}"']
+    if start == "weir_equations":
+        ov.append(f"run.steady.t_min={WARM_T_MIN!r}")
+    return ov
 BENCH_SCENE = SCENES / "bench_dambreak.toml"
 
 
@@ -434,9 +442,7 @@ def _weir(a: argparse.Namespace) -> int:
     if a.domain is not None:
         ov.append(f'weir.domain="{a.domain}"')
     if a.start is not None:
-        ov.append(f'weir.start="{a.start}"')
-        if a.start == "weir_equations":
-            ov.append(f"run.steady.t_min={WARM_T_MIN!r}")
+        ov += start_overrides(a.start)
     if a.t_end is not None:
         ov.append(f"run.t_end={a.t_end!r}")
     ov.append(f"run.until_steady={'true' if a.steady else 'false'}")

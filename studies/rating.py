@@ -60,15 +60,16 @@ def _g(v: float) -> str:
     return f"{v:g}"
 
 
-def sph_args(Q: float, dx: float, domain: str) -> list[str]:
+def sph_args(Q: float, dx: float, domain: str, start: str = "table") -> list[str]:
     case, z = start_of(Q)
     where = ["--case", case] if case else ["--Q", repr(Q), "--z", f"{z:.3f}"]
-    return [*where, "--dx", repr(dx), "--domain", domain]
+    return [*where, "--dx", repr(dx), "--domain", domain, "--start", start]
 
 
-def sph_name(Q: float, dx: float, domain: str) -> str:
+def sph_name(Q: float, dx: float, domain: str, start: str = "table") -> str:
     case, z = start_of(Q)
-    return f"{case or f'Q{_g(Q)}-z{_g(z)}'}-dx{_g(dx)}-{domain}"  # python -m sph weir's default name
+    warm = "-warm" if start == "weir_equations" else ""
+    return f"{case or f'Q{_g(Q)}-z{_g(z)}'}-dx{_g(dx)}-{domain}{warm}"  # python -m sph weir's default name
 
 
 def foam_args(Q: float, cell: float) -> list[str]:
@@ -81,14 +82,14 @@ def foam_name(Q: float, cell: float) -> str:
     return f"{case or f'Q{Q * 1000:g}-z{_g(z)}'}-cell{_g(cell)}"  # python -m foam_cases's default name
 
 
-def sph_wanted(Q: float, dx: float, domain: str) -> dict:
+def sph_wanted(Q: float, dx: float, domain: str, start: str = "table") -> dict:
     """The resolved scene.json that ``python -m sph weir`` writes for this point."""
     from sph import scene as _scene  # noqa: PLC0415
-    from sph.__main__ import WEIR_SCENE  # noqa: PLC0415
+    from sph.__main__ import WEIR_SCENE, start_overrides  # noqa: PLC0415
 
     case, z = start_of(Q)
     ov = [f'weir.case="{case}"'] if case else [f"weir.Q={Q!r}", f"weir.z={z!r}"]
-    ov += [f"numerics.dx={dx!r}", f'weir.domain="{domain}"', "run.until_steady=true"]
+    ov += [f"numerics.dx={dx!r}", f'weir.domain="{domain}"', *start_overrides(start), "run.until_steady=true"]
     return _scene.resolve(_scene.load(WEIR_SCENE, ov), WEIR_SCENE)
 
 
@@ -133,7 +134,7 @@ class Planned:
 
 
 def plan(Qs: list[float], solvers: list[str], dx: float, domain: str, cell: float, runs: list[Path],
-         new_runs: Path, threads: int) -> list[Planned]:
+         new_runs: Path, threads: int, start: str = "table") -> list[Planned]:
     """For each discharge and solver: a matching finished run, else a job that makes one."""
     cands = candidates(runs)
     out: list[Planned] = []
@@ -141,9 +142,10 @@ def plan(Qs: list[float], solvers: list[str], dx: float, domain: str, cell: floa
     for Q in Qs:
         for solver in solvers:
             if solver == "sph":
-                wanted, match = sph_wanted(Q, dx, domain), sph_matches
-                name, sub, res = sph_name(Q, dx, domain), "sph", dx
-                argv = [py, "-m", "sph", "weir", *sph_args(Q, dx, domain), "--threads", str(threads), "--quiet"]
+                wanted, match = sph_wanted(Q, dx, domain, start), sph_matches
+                name, sub, res = sph_name(Q, dx, domain, start), "sph", dx
+                argv = [py, "-m", "sph", "weir", *sph_args(Q, dx, domain, start), "--threads", str(threads),
+                        "--quiet"]
                 threads_job = threads
             else:
                 wanted, match = foam_wanted(Q, cell), foam_matches
@@ -350,7 +352,7 @@ INTRO = ("Head h (free-surface elevation above the crest, 1.5 m upstream) agains
 
 
 def render_md(points: list[Point], Ps: list[float], meta: dict) -> str:
-    lines = ["# Rating curve", "", INTRO, "", f"Runs: SPH dx = {meta['dx']:g} m ({meta['domain']} domain), VOF "
+    lines = ["# Rating curve", "", INTRO, "", f"Runs: SPH dx = {meta['dx']:g} m ({meta['domain']} domain, {meta.get('start', 'table')} start), VOF "
              f"cell = {meta['cell']:g} m; commit {meta['commit']}; written {meta['date']} by "
              "`python -m studies.rating` (`make rating`).", "", "![rating curve](rating.png)", "",
              "![discharge coefficient](cd.png)", "", "## Every run", "",
@@ -381,7 +383,7 @@ def render_html(points: list[Point], Ps: list[float], meta: dict, out: Path) -> 
 <style>body{{font-family:sans-serif;max-width:1100px;margin:auto}} table{{border-collapse:collapse;font-size:12px}}
 td,th{{border:1px solid #bbb;padding:2px 5px;text-align:right}} img{{max-width:100%}}</style></head><body>
 <h1>Rating curve</h1><p>{html.escape(INTRO)}</p>
-<p>Runs: SPH dx = {meta['dx']:g} m ({html.escape(meta['domain'])} domain), VOF cell = {meta['cell']:g} m;
+<p>Runs: SPH dx = {meta['dx']:g} m ({html.escape(meta['domain'])} domain, {html.escape(meta.get('start', 'table'))} start), VOF cell = {meta['cell']:g} m;
 commit {html.escape(meta['commit'])}; written {html.escape(meta['date'])} by <code>python -m studies.rating</code>
 (<code>make rating</code>). <a href="../default/index.html">The report</a>.</p>
 <img src="data:image/png;base64,{img['rating.png']}" alt="rating curve">
@@ -440,6 +442,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="discharges [m^3/s] (default: %(default)s)")
     ap.add_argument("--dx", type=float, default=0.04, metavar="m", help="SPH particle spacing [m] (default 0.04)")
     ap.add_argument("--domain", choices=("trim", "full"), default="trim", help="SPH domain (default trim: P = 2.0 m)")
+    ap.add_argument("--start", choices=("table", "weir_equations"), default="table",
+                    help="SPH start: table (the reservoir at rest at z, default) or weir_equations (warm: the "
+                         "level and the nappe of the weir equations; python -m sph weir --start)")
     ap.add_argument("--cell", type=float, default=0.04, metavar="m", help="VOF cell size [m] (default 0.04)")
     ap.add_argument("--solvers", nargs="+", choices=SOLVERS, default=list(SOLVERS), help="default: both")
     ap.add_argument("--runs", action="append", type=Path, metavar="DIR",
@@ -472,7 +477,7 @@ def main(argv: list[str] | None = None) -> int:
         _validate(a)
         engine = cli_options(a)
         plans = plan(sorted(a.Q), a.solvers, a.dx, a.domain, a.cell, a.runs or [REPO / "runs"], a.new_runs,
-                     a.threads)
+                     a.threads, a.start)
     except (UsageError, ValueError) as exc:
         print(f"studies.rating: {exc}", file=sys.stderr)
         return 2
@@ -492,7 +497,7 @@ def main(argv: list[str] | None = None) -> int:
     results = run_jobs(jobs, on_result=said, **engine)
     by_dir = {str(r.job.run_dir): r for r in results}
     points = [point_of(p, by_dir.get(str(p.run))) for p in plans]
-    meta = {"dx": a.dx, "domain": a.domain, "cell": a.cell, "commit": _commit(),
+    meta = {"dx": a.dx, "domain": a.domain, "start": a.start, "cell": a.cell, "commit": _commit(),
             "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d"), "jobs": a.jobs, "cluster": a.cluster}
     try:
         out = write_page(points, a.out, meta)

@@ -48,7 +48,7 @@ def test_template_parameters_file_is_the_writer_output():
 
 def test_every_parameter_reaches_the_dictionaries(tmp_path):
     p = Parameters(Q=0.111, z=3.1, U0=0.21, P=2.7, L_res=4.0, x_down=1.5, y_down=-1.7, y_top=0.85, x_gauge=-1.4,
-                   width=0.2, y_vent_top=-0.12, y_vent_bottom=-0.45, lc=0.05, lc_far=0.15, lc_plate=0.02,
+                   width=0.2, y_vent_top=-0.12, y_vent_bottom=-0.45, lc=0.05, lc_far=0.15, lc_plate=0.02, lc_jet=0.1,
                    rho_water=998.0, nu_water=1.1e-6,
                    rho_air=1.1, nu_air=1.6e-5, sigma=0.072, g=9.80, endTime=12.5, writeInterval=2.5,
                    probeInterval=0.04, maxCo=0.8, maxAlphaCo=0.7, maxDeltaT=0.005, nProcs=3)
@@ -91,11 +91,11 @@ def test_every_parameter_reaches_the_dictionaries(tmp_path):
     assert value("system/decomposeParDict", "coeffs/n").replace(" ", "") == "(311)"
     # the geometry and mesh values reach gmsh through Allrun's foamDictionary calls
     for key in ("P", "L_res", "t_plate", "x_down", "y_down", "y_top", "x_gauge", "width", "lc", "lc_far",
-                "lc_plate", "grow"):
+                "lc_plate", "lc_jet", "grow"):
         assert float(value("system/parameters", key)) == pytest.approx(getattr(p, key)), key
     allrun_keys = (case / "Allrun").read_text().split("for key in", 1)[1].split("\n", 1)[0].split()
     assert set(allrun_keys) == {"P", "L_res", "t_plate", "x_down", "y_down", "y_top", "x_gauge", "width",
-                                "lc", "lc_far", "lc_plate", "grow"}
+                                "lc", "lc_far", "lc_plate", "lc_jet", "grow"}
 
 
 @pytest.mark.parametrize("argv, key", [
@@ -136,7 +136,7 @@ def test_mesh_patches_and_hexahedra(tmp_path):
     env = _env(case)
     keys = []
     for key in ("P", "L_res", "t_plate", "x_down", "y_down", "y_top", "x_gauge", "width", "lc", "lc_far",
-                "lc_plate", "grow"):
+                "lc_plate", "lc_jet", "grow"):
         keys += ["-setnumber", key, repr(getattr(p, key))]
     gmsh = shutil.which("gmsh", path=env["PATH"])
     subprocess.run([gmsh, "-3", "-setnumber", "dim3", "1", *keys, "-format", "msh2", "-o",
