@@ -6,7 +6,10 @@ per run the solver, case, discharge, domain and its weir height P, resolution, s
 (the steady rule's value; for a run that ran its whole t_end, also the mean over its last ``--tail`` seconds),
 the weir-equation band at the run's own P (Rehbock, Kindsvater-Carter, SIA: weirlab.reference) and the
 head's distance to it, the measured head and the paper's SPH head where there are ones, the time to the
-settled head, the core-seconds, the particle books, and the commit and date of the run.
+settled head, the core-seconds, the particle books, and the commit and date of the run. A second table scores
+the nappes of every settled run over its settled window (compare.analysis + compare.scores, as the report):
+the RMS distance of the upper and lower nappe from Eqs. 1 and 2 (in units of the run's own head h), and the
+lower nappe's apex against Eq. 2's and the WES crest's.
 
 ``python -m studies weir-runs`` (``make weir-runs``) makes such run directories.
 """
@@ -22,13 +25,16 @@ from pathlib import Path
 
 import numpy as np
 
+from .analysis import analyse
 from .readers import RunError, read_run
+from .scores import score_run
 from weirlab import rundir
 from weirlab.reference import MEASURED_HEAD, PAPER_SPH, WEIR_HEIGHT, band_error, weir_band
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = REPO / "docs" / "validation.md"
 TAIL_S = 6.0  # [s] mean over the last TAIL_S of a run that ran its whole t_end (a fixed-length run)
+NAPPE_FRAMES = 20  # frames of the settled window the nappes are scored on (evenly spread)
 
 
 @dataclass
@@ -54,6 +60,8 @@ class Row:
     particles: str
     commit: str
     date: str
+    mesh: str = ""  # VOF: lc_jet, the largest cell where the nappe falls
+    nappe: dict | None = None  # {frames, upper, lower, apex, apex_eq2, apex_wes} of the settled window
 
 
 band = weir_band  # the name this page's callers and tests use
@@ -66,7 +74,7 @@ def _case(name: str, Q: float | None) -> str:
     return ""
 
 
-def read_row(path: Path, tail_s: float = TAIL_S) -> Row:
+def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAMES) -> Row:
     run = read_run(path)
     s = run.summary
     num = s.get("numerics", {}) if run.solver == "sph" else {}
@@ -103,12 +111,26 @@ def read_row(path: Path, tail_s: float = TAIL_S) -> Row:
     sj = path / "summary.json"
     if sj.exists():
         date = _dt.datetime.fromtimestamp(sj.stat().st_mtime, _dt.timezone.utc).strftime("%Y-%m-%d")
+    mesh = ""
+    if run.solver != "sph":
+        lj = (s.get("parameters") or {}).get("lc_jet")
+        mesh = f"nappe cells <= {lj:g} m" if lj else "nappe cells up to lc_far"
+        scheme = f"{scheme}, {mesh}"
+    nappe = None
+    if st.settled and nappe_frames > 0:
+        try:
+            sc = score_run(analyse(run, max_frames=nappe_frames))
+            nappe = {"frames": sc.n_frames, "upper": sc.upper.rms if sc.upper else None,
+                     "lower": sc.lower.rms if sc.lower else None, "apex": sc.apex, "apex_eq2": sc.apex_eq2,
+                     "apex_wes": sc.apex_wes}
+        except (RunError, OSError, ValueError) as exc:
+            nappe = {"error": str(exc)}
     return Row(run.name, "SPH" if run.solver == "sph" else "VOF", _case(run.name, run.Q), run.Q, P, domain,
                run.resolution, scheme, start, str(s.get("status", "?")), st.mean if st.settled else None,
                st.t_settled if st.settled else None, t_end, tail,
                band(run.Q, P) if run.Q else None, MEASURED_HEAD.get(round(run.Q, 3)) if run.Q else None,
                next((r.head for r in PAPER_SPH if r.name == _case(run.name, run.Q)), None),
-               core_s, particles, str(s.get("git_commit", "?"))[:10], date)
+               core_s, particles, str(s.get("git_commit", "?"))[:10], date, mesh, nappe)
 
 
 def _f(v, fmt=".4f") -> str:
@@ -146,6 +168,32 @@ def render(rows: list[Row]) -> str:
             _pct(band_error(r.tail, r.band)), meas, _f(r.paper, ".3f"), _f(r.core_s, ".0f"), r.particles,
             r.commit, r.date]) + " |")
     lines.append("")
+    if not any(r.nappe for r in rows):
+        return "\n".join(lines)
+    lines += ["## Nappes", "",
+              "Every settled run's nappes over its settled window (up to "
+              f"{NAPPE_FRAMES} frames): the RMS distance of the upper nappe from Eq. 1 (-1 < x/h < 2) and of the lower "
+              "nappe from Eq. 2 (0 < x/h < 1.5), in units of the run's own head h, and the lower nappe's apex "
+              "(x/h, y/h) beside Eq. 2's and the WES crest's. Eqs. 1-2 are fits to the experiment's nappes.", ""]
+    nh = ["run", "solver", "Q [l/s]", "dx / cell [m]", "frames", "upper RMS / h", "lower RMS / h",
+          "lower apex (x/h, y/h)", "Eq. 2 apex", "WES apex"]
+    lines.append("| " + " | ".join(nh) + " |")
+    lines.append("|" + "---|" * len(nh))
+    ap = lambda a: f"({a[0]:.3f}, {a[1]:.3f})" if a else "-"  # noqa: E731
+    for r in sorted(rows, key=key):
+        n = r.nappe
+        if not n:
+            continue
+        if "error" in n:
+            lines.append("| " + " | ".join([r.run, r.solver, _f(r.Q * 1000 if r.Q else None, ".0f"),
+                                            f"{r.resolution:g}", "-", f"not scored: {n['error']}", "-", "-", "-",
+                                            "-"]) + " |")
+            continue
+        lines.append("| " + " | ".join([r.run, r.solver, _f(r.Q * 1000 if r.Q else None, ".0f"), f"{r.resolution:g}"
+                                        + (f" ({r.mesh})" if r.mesh else ""), str(n["frames"]),
+                                        _f(n["upper"], ".3f"), _f(n["lower"], ".3f"), ap(n["apex"]),
+                                        ap(n["apex_eq2"]), ap(n["apex_wes"])]) + " |")
+    lines.append("")
     return "\n".join(lines)
 
 
@@ -169,7 +217,13 @@ def main_validation(argv: list[str]) -> int:
                                              "directories.")
     ap.add_argument("runs", nargs="*", type=Path, metavar="RUN", help="run directories (default: runs/sph/*, runs/foam/*)")
     ap.add_argument("-o", "--out", type=Path, default=DEFAULT_OUT, help="the page (default: docs/validation.md)")
+    ap.add_argument("--nappe-frames", type=int, default=NAPPE_FRAMES, metavar="N",
+                    help="frames of each settled window the nappes are scored on (0: no nappe table; default "
+                         "%(default)s)")
     a = ap.parse_args(argv)
+    if a.nappe_frames < 0:
+        print(f"compare validation: --nappe-frames: must be >= 0 (got {a.nappe_frames})", file=sys.stderr)
+        return 2
     runs = a.runs or _default_runs()
     if not runs:
         print("compare validation: no run directory (make weir-runs, make run-sph, make run-foam)", file=sys.stderr)
@@ -177,7 +231,7 @@ def main_validation(argv: list[str]) -> int:
     rows, bad = [], []
     for p in runs:
         try:
-            rows.append(read_row(p))
+            rows.append(read_row(p, nappe_frames=a.nappe_frames))
         except (RunError, OSError, ValueError, KeyError) as exc:
             bad.append(f"{p}: {exc}")
     for b in bad:

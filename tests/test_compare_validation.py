@@ -43,3 +43,24 @@ def test_page_rows_score_against_the_runs_own_weir_height(tmp_path):
         assert f"{100 * band_error(h, (lo, hi)):+.1f} %" in row
     assert main_validation([str(tmp_path / "nope"), "-o", str(tmp_path / "x.md")]) == 1
     assert not (tmp_path / "x.md").exists()
+
+
+def test_nappe_table_scores_the_settled_window_against_eqs_1_and_2(tmp_path):
+    """Yardstick: a synthetic settled run whose water body follows Eqs. 1-2 scores a small RMS (the lattice's
+    half spacing, well under 0.03 h), and the same body shifted down by 0.05 h scores about 0.05 h on both
+    nappes; --nappe-frames 0 leaves the table out."""
+    rows = {}
+    for name, shift in (("A2-dx0.02-trim", 0.0), ("Q0.156-z3-dx0.02-trim", -0.05)):
+        run = write_sph_run(tmp_path / "runs" / name, h=0.5, dx=0.02, Q=0.156, P=2.0, shifts=[shift] * 3)
+        out = tmp_path / f"{name}.md"
+        assert main_validation([str(run), "-o", str(out)]) == 0
+        text = out.read_text()
+        assert "## Nappes" in text
+        row = next(line for line in text.split("## Nappes")[1].splitlines() if line.startswith(f"| {name} "))
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        rows[name] = (float(cells[5]), float(cells[6]))
+        assert main_validation([str(run), "-o", str(out), "--nappe-frames", "0"]) == 0
+        assert "## Nappes" not in out.read_text()
+    assert max(rows["A2-dx0.02-trim"]) < 0.03, rows
+    up, low = rows["Q0.156-z3-dx0.02-trim"]
+    assert 0.04 < up < 0.06 and 0.04 < low < 0.06, rows
