@@ -324,7 +324,8 @@ def weir_equation_head(q: float, P: float, g: float) -> float:
 def warm_start(x_in: float, y_floor: float, x_face: float, h: float, q: float, P: float, g: float, dx: float,
                y_top: float) -> list[dict]:
     """Fluid regions near the steady state of a head h [m] (``weir.start = "weir_equations"``): the reservoir
-    at rest filled to h, its surface drawn down towards the crest along Eq. 1 (the upper nappe, x/h in
+    filled to h and moving at the approach velocity U = q / (P + h) (the inflow's, so that no surge runs from
+    the inlet at the start), its surface drawn down towards the crest along Eq. 1 (the upper nappe, x/h in
     [-1, 0], joined linearly to h at x = -3h), and the nappe between Eq. 2 (lower) and Eq. 1 (upper) for
     x/h in [0, 1.5] in strips 2 dx wide, each moving along the nappe's mid-line at the Bernoulli speed
     sqrt(2 g (H - y)) of its mid-point, H = h + (q / (P + h))^2 / 2g the energy head above the crest."""
@@ -338,7 +339,8 @@ def warm_start(x_in: float, y_floor: float, x_face: float, h: float, q: float, P
     for x in _ticks(x_face - h, x_face, dx / 2.0):
         top.append([x, min(h * float(upper_nappe((x - x_face) / h)), y_top - dx)])
     poly = [[x_in, y_floor], [x_face, y_floor]] + top[::-1]
-    fluid = [{"name": "reservoir", "polygon": poly, "velocity": [0.0, 0.0], "free_surface": h}]
+    U = q / (h - y_floor)  # [m/s] the approach velocity of the uniform inflow over the water column
+    fluid = [{"name": "reservoir", "polygon": poly, "velocity": [U, 0.0], "free_surface": h}]
     H = h + (q / (P + h)) ** 2 / (2.0 * g)  # [m] energy head above the crest
     w = 2.0 * dx
     x = x_face

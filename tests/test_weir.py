@@ -164,7 +164,8 @@ def test_weir_help():
 
 def test_warm_start_is_the_weir_equations_head_with_the_nappe_flowing(tmp_path):
     """weir.start = "weir_equations": the reservoir stands at the weir equations' head for q at the model's P
-    (their mean) far upstream, drawn down along Eq. 1 to the crest; the nappe strips between Eqs. 2 and 1 move
+    (their mean) far upstream, drawn down along Eq. 1 to the crest, and moves at the inflow's approach
+    velocity q / (P + h) (no surge from the inlet); the nappe strips between Eqs. 2 and 1 move
     along their mid-line at the Bernoulli speed of their mid-point; a short run of it starts and stays clean."""
     from weirlab.reference import WEIR_EQUATIONS, lower_nappe, upper_nappe
 
@@ -173,6 +174,7 @@ def test_warm_start_is_the_weir_equations_head_with_the_nappe_flowing(tmp_path):
     h = sum(e.head(0.089, P) for e in WEIR_EQUATIONS) / 3
     res, *nappe = r["fluid"]
     assert res["free_surface"] == pytest.approx(h)
+    assert res["velocity"] == pytest.approx([q / (P + h), 0.0])
     top = {round(x, 9): y for x, y in res["polygon"] if y > -P + 1e-9}
     assert top[round(min(top), 9)] == pytest.approx(h)  # far upstream: the head
     assert top[0.0] == pytest.approx(h * float(upper_nappe(0.0)))  # at the crest: Eq. 1
