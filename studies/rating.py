@@ -351,6 +351,24 @@ INTRO = ("Head h (free-surface elevation above the crest, 1.5 m upstream) agains
          "ranks.")
 
 
+PAIR_HEADER = ["Q [l/s]", "SPH h [m] (P)", "VOF h [m] (P)", "SPH vs VOF", "SPH vs its band", "VOF vs its band",
+               "Cd SPH", "Cd VOF"]
+
+
+def pair_rows(points: list[Point]) -> list[list[str]]:
+    """Per discharge with a head from both solvers: the two heads, their relative difference (SPH - VOF) / VOF
+    and each one's distance to the weir-equation band at its own P (the two P differ: so do the bands)."""
+    out = []
+    for Q in sorted({p.Q for p in points}):
+        s = next((p for p in points if p.Q == Q and p.solver == "sph" and p.head), None)
+        v = next((p for p in points if p.Q == Q and p.solver == "vof" and p.head), None)
+        if s is None or v is None:
+            continue
+        out.append([f"{Q * 1000:g}", f"{s.head:.4f} ({s.P:g})", f"{v.head:.4f} ({v.P:g})",
+                    _pct((s.head - v.head) / v.head), _pct(s.vs_band), _pct(v.vs_band), _f(s.cd), _f(v.cd)])
+    return out
+
+
 def render_md(points: list[Point], Ps: list[float], meta: dict) -> str:
     lines = ["# Rating curve", "", INTRO, "", f"Runs: SPH dx = {meta['dx']:g} m ({meta['domain']} domain, {meta.get('start', 'table')} start), VOF "
              f"cell = {meta['cell']:g} m; commit {meta['commit']}; written {meta['date']} by "
@@ -358,6 +376,10 @@ def render_md(points: list[Point], Ps: list[float], meta: dict) -> str:
              "![discharge coefficient](cd.png)", "", "## Every run", "",
              "| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(r) + " |" for r in rows(points)]
+    pr = pair_rows(points)
+    if pr:
+        lines += ["", "## SPH against VOF", "", "| " + " | ".join(PAIR_HEADER) + " |", "|" + "---|" * len(PAIR_HEADER)]
+        lines += ["| " + " | ".join(r) + " |" for r in pr]
     eh = ["Q [l/s]", "P [m]", *[e.name + " [m]" for e in WEIR_EQUATIONS], "measured [m]"]
     lines += ["", "## The weir equations' heads", "", "| " + " | ".join(eh) + " |", "|" + "---|" * len(eh)]
     lines += ["| " + " | ".join(r) + " |" for r in equation_rows(sorted({p.Q for p in points}), Ps)]
@@ -389,6 +411,7 @@ commit {html.escape(meta['commit'])}; written {html.escape(meta['date'])} by <co
 <img src="data:image/png;base64,{img['rating.png']}" alt="rating curve">
 <img src="data:image/png;base64,{img['cd.png']}" alt="discharge coefficient">
 <h2>Every run</h2>{_table_html(HEADER, rows(points))}
+{f'<h2>SPH against VOF</h2>{_table_html(PAIR_HEADER, pair_rows(points))}' if pair_rows(points) else ''}
 <h2>The weir equations' heads</h2>{_table_html(eh, equation_rows(sorted({p.Q for p in points}), Ps))}
 {f'<h2>Notes</h2><ul>{notes}</ul>' if notes else ''}
 </body></html>

@@ -125,7 +125,12 @@ def test_the_page_has_every_number(runs, tmp_path, capsys):
     md = (out / "rating.md").read_text()
     assert "| 156 | SPH | 0.04 | 2 | reused |" in md and "| 89 | VOF | 0.04 | 2.8 | reused |" in md
     assert "4-6 % above every weir equation" in md
+    # SPH against VOF: each at its own model's Rehbock head, so they differ by Rehbock's P effect
+    pair = next(line for line in md.split("## SPH against VOF")[1].splitlines() if line.startswith("| 156 |"))
+    d = (REHBOCK.head(0.156, 2.0) - REHBOCK.head(0.156, 2.8)) / REHBOCK.head(0.156, 2.8)
+    assert f"{100 * d:+.1f} %" in pair.split("|")[4], pair
     html = (out / "index.html").read_text()
+    assert "SPH against VOF" in html
     assert html.count("data:image/png;base64,") == 2
     # a second page replaces the first; a directory of other files is refused
     assert rating.main(["--Q", "0.156", "--runs", str(runs), "--new-runs", str(tmp_path / "none"), "-o", str(out)]) == 0
