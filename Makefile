@@ -12,7 +12,7 @@ THREADS  ?= 2         # OpenMP threads for the SPH core
 T_END    ?=           # simulated time [s]; empty: the scene's default
 RUN      ?=           # run directory; empty: runs/<solver>/<case>-<resolution>
 OUT      ?= reports/default   # report directory
-JOBS     ?= 1         # make rating, make sweep: runs at a time (Dask workers through studies/engine.py)
+JOBS     ?= 1         # make rating, make sweep, make weir-runs: runs at a time (Dask workers, studies/engine.py)
 
 PY      := .venv/bin/python
 CC      ?= gcc
@@ -126,7 +126,7 @@ sweep: build/sph .venv/.installed  ## speed-accuracy ladder of both solvers, and
 	$(PY) -m studies sweep --threads $(THREADS) --jobs $(JOBS) -o reports/sweep
 
 weir-runs: build/sph .venv/.installed  ## SPH weir runs for the validation page: Table 1 + 56/133/200 l/s at DX (a list) into runs/sph/
-	$(PY) -m studies weir-runs --dx $(DX) --domain $(DOMAIN) --threads $(THREADS) $(if $(strip $(START)),--start $(START))
+	$(PY) -m studies weir-runs --dx $(DX) --domain $(DOMAIN) --threads $(THREADS) --jobs $(JOBS) $(if $(strip $(START)),--start $(START))
 
 validation: .venv/.installed  ## docs/validation.md: every head of the runs in runs/, against the weir equations at the run's P
 	$(PY) -m compare validation
