@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from weirlab.readers import foam_log_steps
 from weirlab.reference import measured_head
 from weirlab.rundir import write_atomic
 from weirlab.settle import settle
@@ -309,6 +310,13 @@ def _cells(run_dir: Path) -> int | None:
     return None
 
 
+def _solver_cpu(run_dir: Path, nprocs: int) -> float | None:
+    """CPU seconds of interFoam: its last ExecutionTime (the master rank's CPU time) times the ranks; None
+    without a log."""
+    _, cpu, _ = foam_log_steps(Path(run_dir) / "log.interFoam")
+    return cpu[-1] * nprocs if cpu else None
+
+
 def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, status: str,
               signal_name: str | None = None, killed: int | None = None) -> dict:
     """Write RUN/head.csv and RUN/summary.json (atomically) and return the summary. ``signal_name``: the
@@ -346,6 +354,7 @@ def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, statu
         "t_end": float(t[-1]) if t.size else None,
         "t_end_requested": p.endTime,
         "wall_time_s": wall_time_s,
+        "cpu_time_s": _solver_cpu(run_dir, p.nProcs),
         "steady": st.as_dict(),
         "settle_rule": dict(SETTLE),
         "head": st.mean,

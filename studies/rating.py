@@ -347,8 +347,8 @@ INTRO = ("Head h (free-surface elevation above the crest, 1.5 m upstream) agains
          "4-6 % above every weir equation at 89 and 111 l/s: they are shown, not used as targets. "
          "Cd = Q / ((2/3) b sqrt(2 g) h^1.5), b = 0.2 m, is each run's discharge coefficient from its own head; "
          "the equations' Cd are in the same form (Rehbock: 0.611 + 0.08 h/P; Kindsvater-Carter's +1 mm head "
-         "correction folded in). core-s: the SPH core's CPU seconds; for VOF the driver's wall seconds times its MPI "
-         "ranks.")
+         "correction folded in). core-s: the solver's CPU seconds (the SPH core's; interFoam's ExecutionTime times "
+         "its MPI ranks; for a VOF run that does not record it, the driver's wall seconds times the ranks).")
 
 
 PAIR_HEADER = ["Q [l/s]", "SPH h [m] (P)", "VOF h [m] (P)", "SPH vs VOF", "SPH vs its band", "VOF vs its band",

@@ -199,3 +199,4 @@ def test_coarse_run_settles_near_measured_head_and_conserves_mass(tmp_path):
                 "head_measured", "mass_balance", "status"):
         assert key in js, key
     assert js["solver"] == "openfoam" and js["cells"] > 0
+    assert 0 < js["cpu_time_s"] <= js["wall_time_s"] * js["np"] + 1.0  # interFoam's own CPU seconds
