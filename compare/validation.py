@@ -150,7 +150,8 @@ def render(rows: list[Row]) -> str:
              "weir equations (Rehbock 1929, Kindsvater-Carter, SIA) at the model's OWN weir height P (the trimmed "
              "domain's is 2.0 m, the full one's 2.8 m): `vs band` is 0 inside it. The measured heads (0.565 / 0.474 / "
              "0.406 m at 156 / 111 / 89 l/s) sit 4-6 % above every weir equation at 89 and 111 l/s: they are shown, "
-             "not used as targets. core-s = CPU seconds of the solver (all threads).", ""]
+             "not used as targets. core-s = CPU seconds of the solver (all threads; for a VOF run whose summary.json has "
+             "no cpu_time_s, the driver's wall seconds times its ranks).", ""]
     hdr = ["run", "solver", "case", "Q [l/s]", "domain (P [m])", "dx / cell [m]", "scheme", "start, inflow", "status",
            "settled head [m]", "t_settled [s]", "tail head [m] (t_end)", "band at P [m]", "settled vs band",
            "tail vs band", "measured [m] (vs)", "paper SPH [m]", "core-s", "particles", "commit", "date"]

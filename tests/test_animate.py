@@ -6,6 +6,7 @@ import ast
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -102,11 +103,12 @@ def test_paraview_script_opens_both_runs_with_one_camera(pair, tmp_path):
     if not (pv and xvfb):
         pytest.skip("pvpython or xvfb-run not installed: the script was checked for syntax and paths only")
     png = tmp_path / "view.png"
-    for _ in range(2):  # a second try where the X server (xvfb-run -a) did not come up on a busy machine
-        r = subprocess.run([xvfb, "-a", pv, "--force-offscreen-rendering", str(out), "--screenshot", str(png)],
-                           capture_output=True, text=True, timeout=300)
+    for attempt in range(4):  # more tries where the X server (xvfb-run -a) did not come up on a busy machine
+        r = subprocess.run([xvfb, "-a", "-s", "-screen 0 1280x1024x24", pv, "--force-offscreen-rendering", str(out),
+                            "--screenshot", str(png)], capture_output=True, text=True, timeout=300)
         if r.returncode == 0 and png.is_file():
             break
+        time.sleep(2.0 * (attempt + 1))
     assert r.returncode == 0 and png.is_file(), r.stdout[-2000:] + r.stderr[-2000:]
     assert Image.open(png).size == (1600, 600)
 
