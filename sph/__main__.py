@@ -429,6 +429,12 @@ def _fmt(v: float) -> str:
     return f"{v:g}"
 
 
+def run_name(tag: str, dx: float, domain: str, start: str | None = None) -> str:
+    """``python -m sph weir``'s default run name: tag (the Table 1 case, or Q<Q>-z<z>), spacing, domain, and
+    -warm after a warm start."""
+    return f"{tag}-dx{_fmt(dx)}-{domain}" + ("-warm" if start == "weir_equations" else "")
+
+
 def _weir(a: argparse.Namespace) -> int:
     ov: list[str] = []
     if a.case is not None:
@@ -455,7 +461,7 @@ def _weir(a: argparse.Namespace) -> int:
     c = cases_of(w).get(case, {})
     is_case = bool(case) and abs(c.get("Q", -1) - Q) < 1e-12 and abs(c.get("z", -1) - z) < 1e-12
     tag = case if is_case else f"Q{_fmt(Q)}-z{_fmt(z)}"
-    name = f"{tag}-dx{_fmt(sc['numerics']['dx'])}-{w['domain']}" + ("-warm" if w.get("start") == "weir_equations" else "")
+    name = run_name(tag, sc["numerics"]["dx"], w["domain"], w.get("start"))
     sc["name"] = name
     res = _scene.resolve(sc, a.scene)
     run = a.out if a.out is not None else REPO / "runs" / "sph" / name

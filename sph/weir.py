@@ -339,9 +339,9 @@ def warm_start(x_in: float, y_floor: float, x_face: float, h: float, q: float, P
     for x in _ticks(x_face - h, x_face, dx / 2.0):
         top.append([x, min(h * float(upper_nappe((x - x_face) / h)), y_top - dx)])
     poly = [[x_in, y_floor], [x_face, y_floor]] + top[::-1]
-    U = q / (h - y_floor)  # [m/s] the approach velocity of the uniform inflow over the water column
+    U = q / (P + h)  # [m/s] the approach velocity of the uniform inflow over the water column (floor at -P)
     fluid = [{"name": "reservoir", "polygon": poly, "velocity": [U, 0.0], "free_surface": h}]
-    H = h + (q / (P + h)) ** 2 / (2.0 * g)  # [m] energy head above the crest
+    H = h + U ** 2 / (2.0 * g)  # [m] energy head above the crest
     w = 2.0 * dx
     x = x_face
     k = 0

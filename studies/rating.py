@@ -42,7 +42,7 @@ from weirlab.reference import (FLUME_WIDTH, G, MEASURED_HEAD, WEIR_EQUATIONS, WE
 # --------------------------------------------------------------------------------------------------------------
 
 from weirlab.rundir import staged_dir
-from .engine import Job, JobResult, add_cli_options, cli_options, run_jobs
+from .engine import FINISHED, Job, JobResult, add_cli_options, cli_options, run_jobs
 from .sweep.matching import foam_matches, sph_matches  # the same reuse rule as the sweep's
 
 REPO = Path(__file__).resolve().parent.parent
@@ -67,9 +67,10 @@ def sph_args(Q: float, dx: float, domain: str, start: str = "table") -> list[str
 
 
 def sph_name(Q: float, dx: float, domain: str, start: str = "table") -> str:
+    from sph.__main__ import run_name  # noqa: PLC0415
+
     case, z = start_of(Q)
-    warm = "-warm" if start == "weir_equations" else ""
-    return f"{case or f'Q{_g(Q)}-z{_g(z)}'}-dx{_g(dx)}-{domain}{warm}"  # python -m sph weir's default name
+    return run_name(case or f"Q{_g(Q)}-z{_g(z)}", dx, domain, start)  # python -m sph weir's default name
 
 
 def foam_args(Q: float, cell: float) -> list[str]:
@@ -110,7 +111,7 @@ def _json(path: Path) -> dict:
 
 
 def finished(run: Path) -> bool:
-    return _json(run / "summary.json").get("status") in ("steady", "completed", "ok")
+    return _json(run / "summary.json").get("status") in FINISHED
 
 
 def candidates(dirs: list[Path]) -> list[Path]:
@@ -399,6 +400,7 @@ def _table_html(header: list[str], body: list[list[str]]) -> str:
 def render_html(points: list[Point], Ps: list[float], meta: dict, out: Path) -> str:
     img = {n: base64.b64encode((out / n).read_bytes()).decode() for n in ("rating.png", "cd.png")}
     eh = ["Q [l/s]", "P [m]", *[e.name + " [m]" for e in WEIR_EQUATIONS], "measured [m]"]
+    pairs = pair_rows(points)
     notes = "".join(f"<li>{html.escape(p.solver.upper())} {p.Q * 1000:g} l/s: {html.escape(p.message)}</li>"
                     for p in points if p.message and p.status not in ("done", "reused"))
     return f"""<!DOCTYPE html><html><head><meta charset="utf-8"><title>weirlab: rating curve</title>
@@ -411,7 +413,7 @@ commit {html.escape(meta['commit'])}; written {html.escape(meta['date'])} by <co
 <img src="data:image/png;base64,{img['rating.png']}" alt="rating curve">
 <img src="data:image/png;base64,{img['cd.png']}" alt="discharge coefficient">
 <h2>Every run</h2>{_table_html(HEADER, rows(points))}
-{f'<h2>SPH against VOF</h2>{_table_html(PAIR_HEADER, pair_rows(points))}' if pair_rows(points) else ''}
+{f'<h2>SPH against VOF</h2>{_table_html(PAIR_HEADER, pairs)}' if pairs else ''}
 <h2>The weir equations' heads</h2>{_table_html(eh, equation_rows(sorted({p.Q for p in points}), Ps))}
 {f'<h2>Notes</h2><ul>{notes}</ul>' if notes else ''}
 </body></html>

@@ -12,6 +12,7 @@ from foam_cases.parameters import Parameters
 from sph import scene as _scene
 from weirlab.readers import read_summary
 
+from ..engine import FINISHED
 from .model import Rung
 
 WEIR_SCENE = Path(_scene.__file__).resolve().parent / "scenes" / "weir.toml"  # what `python -m sph weir` runs
@@ -96,4 +97,4 @@ def candidates(dirs: list[Path]) -> list[Path]:
 def settled_run(run: Path) -> bool:
     s = read_summary(run)
     st = s.get("steady") or {}
-    return bool(st.get("settled")) and s.get("status") in ("steady", "completed", "ok")
+    return bool(st.get("settled")) and s.get("status") in FINISHED
