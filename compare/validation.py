@@ -80,7 +80,8 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
     num = s.get("numerics", {}) if run.solver == "sph" else {}
     start = "-"
     if run.solver == "sph":
-        scheme = f"{num.get('preset', '?')} ({num.get('integrator', '?')}, {num.get('boundary', '?')} walls)"
+        scheme = (f"{num.get('preset', '?')} ({num.get('integrator', '?')}, {num.get('boundary', '?')} walls, "
+                  f"CFL {num.get('cfl', '?')})")
         try:
             scene = json.loads((path / "scene.json").read_text())
             inl = (scene.get("inlets") or [{}])[0]

@@ -87,7 +87,8 @@ def main(argv: list[str] | None = None) -> int:
     g.add_argument("--until-steady", dest="steady", action="store_true", default=True,
                    help="stop when the head settles (the default)")
     g.add_argument("--fixed", dest="steady", action="store_false",
-                   help="run the whole t_end instead of stopping when the head settles")
+                   help="run the whole t_end instead of stopping when the head settles; with --resume, a "
+                        "settled run goes on from its last checkpoint to t_end (does the head stay?)")
     w.add_argument("--scene", type=Path, default=WEIR_SCENE, help="weir scene file (default: %(default)s)")
     w.add_argument("-o", "--out", type=Path, metavar="RUN",
                    help="run directory (default: runs/sph/<case>-dx<dx>-<domain>)")
@@ -181,7 +182,8 @@ def _common(p: argparse.ArgumentParser, steady: bool = True) -> None:
     p.add_argument("--force", action="store_true",
                    help="replace RUN if it is an earlier SPH run (only then; anything else is refused)")
     p.add_argument("--resume", type=Path, metavar="RUN", default=None,
-                   help="continue the interrupted run RUN from its checkpoint (build/sph RUN/scene.json --resume)")
+                   help="continue the run RUN from its checkpoint (build/sph RUN/scene.json --resume): an "
+                        "interrupted one, or a settled one past its steady stop (weir --fixed)")
     p.add_argument("--check", action="store_true",
                    help="validate and resolve the scene, check the run directory, then stop (nothing is written)")
     p.add_argument("--max-steps", type=_steps, default=None, metavar="N",
@@ -342,7 +344,9 @@ def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: 
                 run.rmdir()  # the directory this call made
             raise
     cmd = [str(CORE), str(run / "scene.json"), "--threads", str(threads)] + (["--quiet"] if quiet else [])
-    cmd += (["--resume"] if resume else []) + (extra or [])
+    if resume:  # the scene.json of the run is kept; whether to stop at the steady rule is the command line's
+        cmd += ["--resume", "--until-steady" if res.get("run", {}).get("until_steady") else "--past-steady"]
+    cmd += extra or []
     rc, sig = run_core(cmd, silent)
     if sig is not None:
         print(f"sph: {signal.Signals(sig).name} received: stopped the core (exit {rc}); the run is kept in "
@@ -395,6 +399,7 @@ def _check_resume(run: Path, res: dict) -> None:
     new = json.loads(json.dumps(res))
     for d in (old, new):
         d.pop("source", None)
+        d.get("run", {}).pop("until_steady", None)  # the core's --until-steady / --past-steady decide it
     diff = _first_difference(old, new)
     if diff is not None:
         raise RunDirError(f"{run}: --resume: the scene differs from the run's scene.json at {diff}; a resumed "

@@ -9,8 +9,8 @@
 #include "run.h"
 
 static const char USAGE[] =
-    "usage: sph RUN/scene.json [--threads N] [--quiet] [--until-steady] [--max-steps N] [--resume]\n"
-    "           [--checkpoint-every MIN] [--checkpoint-steps N] [--max-particles N] [--help]\n"
+    "usage: sph RUN/scene.json [--threads N] [--quiet] [--until-steady | --past-steady] [--max-steps N]\n"
+    "           [--resume] [--checkpoint-every MIN] [--checkpoint-steps N] [--max-particles N] [--help]\n"
     "\n"
     "Weakly-compressible SPH (Lodomez et al. 2014 formulation) on a resolved scene (sph/SCENE.md).\n"
     "Outputs go to the directory holding scene.json: series.pvd, snapshots/*.vtp, probes.csv, summary.json,\n"
@@ -18,6 +18,8 @@ static const char USAGE[] =
     "  --threads N            OpenMP threads, 1..1024 (default: OMP_NUM_THREADS or all cores)\n"
     "  --quiet                no progress line on stderr\n"
     "  --until-steady         stop when the steady rule (run.steady) is met\n"
+    "  --past-steady          run on to run.t_end after the steady rule is met (summary.json still records\n"
+    "                         where it was met; with --resume: a settled run continued, to see it stay)\n"
     "  --max-steps N          stop after N time steps in all (benchmarks)\n"
     "  --resume               continue the run from RUN/checkpoint.bin (same scene.json; probes.csv is cut\n"
     "                         back to the checkpoint's rows and appended to)\n"
@@ -54,8 +56,13 @@ int main(int argc, char **argv)
             return 0;
         } else if (!strcmp(a, "--quiet")) {
             opt.quiet = 1;
-        } else if (!strcmp(a, "--until-steady")) {
-            opt.until_steady = 1;
+        } else if (!strcmp(a, "--until-steady") || !strcmp(a, "--past-steady")) {
+            const int want = !strcmp(a, "--until-steady") ? 1 : -1;
+            if (opt.until_steady == -want) {
+                fprintf(stderr, "sph: --until-steady and --past-steady: give one of them\n%s", USAGE);
+                return 2;
+            }
+            opt.until_steady = want;
         } else if (!strcmp(a, "--resume")) {
             opt.resume = 1;
         } else if (!strcmp(a, "--threads")) {

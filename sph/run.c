@@ -332,7 +332,7 @@ static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *
         fprintf(stderr, "%s\n", err);
         return 2;
     }
-    if (opt->until_steady) s->sc.until_steady = 1;
+    if (opt->until_steady) s->sc.until_steady = opt->until_steady > 0;
     if (s->sc.until_steady) {
         int found = 0;
         for (int i = 0; i < s->sc.nprobes; i++) found |= strcmp(s->sc.probes[i].name, s->sc.steady_probe) == 0;

@@ -8,7 +8,8 @@
 typedef struct {
     int threads;             /* OpenMP threads (0: the OpenMP default) */
     int quiet;               /* no progress line */
-    int until_steady;        /* stop at t_settled (overrides run.until_steady) */
+    int until_steady;        /* 1: stop at t_settled, -1: run on to t_end past it (either overrides
+                              * run.until_steady), 0: as the scene says */
     long max_steps;          /* stop after this many steps (0: no limit) */
     int resume;              /* continue from RUN/checkpoint.bin */
     double checkpoint_every; /* checkpoint every this many wall-clock minutes (0: only at SIGINT / SIGTERM,

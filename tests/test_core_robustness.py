@@ -362,3 +362,27 @@ def test_resume_refuses_a_checkpoint_of_another_scene_or_a_corrupt_one(tmp_path:
     r = core(d, "--resume")
     assert r.returncode == 2 and "checkpoint" in r.stderr, r.stderr
     assert (d / "probes.csv").read_bytes() == (reference / "probes.csv").read_bytes()  # untouched when refused
+
+
+def test_a_settled_run_goes_on_past_its_steady_stop_with_past_steady(tmp_path: Path, weir: dict) -> None:
+    """--resume --past-steady: a run that stopped at the steady rule continues from its last checkpoint to
+    t_end, keeping where the rule was first met (does the head stay there?)"""
+    sc = json.loads(json.dumps(weir))
+    sc["run"]["until_steady"] = True
+    sc["run"]["t_end"] = 1.0
+    sc["run"]["steady"].update({"window": 0.1, "tol": 10.0, "t_min": 0.2})  # met at once after t_min
+    d = write_scene(tmp_path, sc)
+    r = core(d, "--checkpoint-steps", "100")
+    assert r.returncode == 0, r.stderr
+    first = json.loads((d / "summary.json").read_text())
+    assert first["status"] == "steady" and first["t"] < 0.6 * sc["run"]["t_end"]
+    r = core(d, "--checkpoint-steps", "100", "--resume", "--past-steady")
+    assert r.returncode == 0, r.stderr
+    on = json.loads((d / "summary.json").read_text())
+    assert on["status"] == "completed" and on["t"] >= sc["run"]["t_end"] - 1e-9
+    assert on["run"]["until_steady"] is False and on["resumed"]["times"] == 1
+    assert on["steady"]["settled"] and on["steady"]["t_settled"] == pytest.approx(first["steady"]["t_settled"])
+    t = np.loadtxt(d / "probes.csv", delimiter=",", skiprows=1, usecols=0, ndmin=1)
+    assert np.all(np.diff(t) > 0) and t[-1] >= sc["run"]["t_end"] - sc["run"]["probe_interval"]
+    r = core(d, "--until-steady", "--past-steady")
+    assert r.returncode == 2 and "--until-steady" in r.stderr, r.stderr

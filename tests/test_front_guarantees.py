@@ -232,6 +232,8 @@ def test_resume_refuses_a_foreign_directory_and_another_scene(tmp_path, capsys):
     assert sph_main(["run", str(DAMBREAK), "--resume", str(run), "--set", "numerics.cfl=0.1", "--check"]) == 2
     assert "differs from the run's scene.json at numerics.cfl" in capsys.readouterr().err
     assert sph_main(["run", str(DAMBREAK), "--resume", str(run), "--check"]) == 0
+    # whether the resumed run stops at the steady rule is the command line's, not the scene's
+    assert sph_main(["run", str(DAMBREAK), "--resume", str(run), "--until-steady", "--check"]) == 0
 
 
 # ----------------------------------------------------------------------------------------- compare
