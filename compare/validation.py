@@ -9,7 +9,9 @@ head's distance to it, the measured head and the paper's SPH head where there ar
 settled head, the core-seconds, the particle books, and the commit and date of the run. A second table scores
 the nappes of every settled run over its settled window (compare.analysis + compare.scores, as the report):
 the RMS distance of the upper and lower nappe from Eqs. 1 and 2 (in units of the run's own head h), and the
-lower nappe's apex against Eq. 2's and the WES crest's.
+lower nappe's apex against Eq. 2's and the WES crest's. A third pairs each SPH run that differs from another of
+the same discharge and spacing in one setting only (CFL, P, start, scheme, threads) with that base: the levers
+of the cost, each measured on its own (its head against the base's, and the core-seconds of both).
 
 ``python -m studies weir-runs`` (``make weir-runs``) makes such run directories.
 """
@@ -62,6 +64,9 @@ class Row:
     date: str
     mesh: str = ""  # VOF: lc_jet, the largest cell where the nappe falls
     nappe: dict | None = None  # {frames, upper, lower, apex, apex_eq2, apex_wes} of the settled window
+    settings: dict | None = None  # SPH: what a lever changes (compare_levers): scheme keys, P, start, threads
+    rho_err: float | None = None  # SPH: the largest density error max|rho/rho0 - 1| [-]
+    mtime: float = 0.0  # [s since the epoch] when summary.json was written (pairs a lever with its base)
 
 
 band = weir_band  # the name this page's callers and tests use
@@ -72,6 +77,17 @@ def _case(name: str, Q: float | None) -> str:
         if name.startswith(r.name + "-") and Q is not None and abs(Q - r.Q) < 1e-6:
             return r.name
     return ""
+
+
+def _status(s: dict) -> str:
+    """the run's status; an SPH run's health as well: its largest density error (the core warns past
+    checks.density_error) and how many warnings it wrote"""
+    st = str(s.get("status", "?"))
+    h = s.get("health")
+    if isinstance(h, dict) and h.get("rho_err_max") is not None:
+        w = len(h.get("warnings") or [])
+        st += f", max density error {100 * h['rho_err_max']:.1f} %" + (f", {w} warning{'s' if w > 1 else ''}" if w else "")
+    return st
 
 
 def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAMES) -> Row:
@@ -108,10 +124,11 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
     tail = None
     if t.size and s.get("status") == "completed" and t_end is not None and t_end > tail_s:
         tail = float(np.mean(y[t >= t_end - tail_s]))
-    date = ""
+    date, mtime = "", 0.0
     sj = path / "summary.json"
     if sj.exists():
-        date = _dt.datetime.fromtimestamp(sj.stat().st_mtime, _dt.timezone.utc).strftime("%Y-%m-%d")
+        mtime = sj.stat().st_mtime
+        date = _dt.datetime.fromtimestamp(mtime, _dt.timezone.utc).strftime("%Y-%m-%d")
     mesh = ""
     if run.solver != "sph":
         lj = (s.get("parameters") or {}).get("lc_jet")
@@ -127,11 +144,56 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
         except (RunError, OSError, ValueError) as exc:
             nappe = {"error": str(exc)}
     return Row(run.name, "SPH" if run.solver == "sph" else "VOF", _case(run.name, run.Q), run.Q, P, domain,
-               run.resolution, scheme, start, str(s.get("status", "?")), st.mean if st.settled else None,
+               run.resolution, scheme, start, _status(s), st.mean if st.settled else None,
                st.t_settled if st.settled else None, t_end, tail,
                band(run.Q, P) if run.Q else None, MEASURED_HEAD.get(round(run.Q, 3)) if run.Q else None,
                next((r.head for r in PAPER_SPH if r.name == _case(run.name, run.Q)), None),
-               core_s, particles, str(s.get("git_commit", "?"))[:10], date, mesh, nappe)
+               core_s, particles, str(s.get("git_commit", "?"))[:10], date, mesh, nappe,
+               _settings(num, P, start, s) if run.solver == "sph" else None,
+               (s.get("health") or {}).get("rho_err_max") if run.solver == "sph" else None, mtime)
+
+
+LEVER_KEYS = ("preset", "kernel", "viscosity", "boundary", "density", "integrator", "cfl", "h_over_dx")
+
+
+def _settings(num: dict, P: float, start: str, s: dict) -> dict:
+    """what may differ between two SPH runs of one discharge and spacing: a lever of the cost"""
+    out = {k: num.get(k) for k in LEVER_KEYS}
+    begin, _, inflow = start.partition(", ")
+    out.update({"P": round(P, 6), "start": begin, "inflow": inflow, "threads": s.get("threads")})
+    return out
+
+
+@dataclass
+class Lever:
+    run: Row
+    base: Row
+    key: str  # the one setting that differs
+
+
+def compare_levers(rows: list[Row]) -> list[Lever]:
+    """Each SPH run that differs from another run of the same discharge and spacing in exactly one setting,
+    the other holding the usual value of it (the most common among the page's SPH runs): the lever and its
+    base. Of several bases, the one whose run ended nearest in time (the same batch, the same machine load)."""
+    sph = [r for r in rows if r.settings is not None and r.Q is not None]
+    usual: dict[str, object] = {}
+    for k in (sph[0].settings if sph else {}):
+        vals = [repr(r.settings[k]) for r in sph]
+        usual[k] = max(sorted(set(vals)), key=vals.count)
+    out = []
+    for r in sph:
+        for b in sph:
+            if b is r or abs(b.Q - r.Q) > 1e-9 or abs(b.resolution - r.resolution) > 1e-12:
+                continue
+            diff = [k for k in r.settings if r.settings[k] != b.settings[k]]
+            if len(diff) == 1 and repr(b.settings[diff[0]]) == usual[diff[0]]:
+                out.append(Lever(r, b, diff[0]))
+    best: dict[str, Lever] = {}
+    for lv in out:
+        cur = best.get(lv.run.run)
+        if cur is None or abs(lv.base.mtime - lv.run.mtime) < abs(cur.base.mtime - cur.run.mtime):
+            best[lv.run.run] = lv
+    return sorted(best.values(), key=lambda lv: (lv.key, lv.run.Q, -lv.run.resolution, lv.run.run))
 
 
 def _f(v, fmt=".4f") -> str:
@@ -152,7 +214,9 @@ def render(rows: list[Row]) -> str:
              "domain's is 2.0 m, the full one's 2.8 m): `vs band` is 0 inside it. The measured heads (0.565 / 0.474 / "
              "0.406 m at 156 / 111 / 89 l/s) sit 4-6 % above every weir equation at 89 and 111 l/s: they are shown, "
              "not used as targets. core-s = CPU seconds of the solver (all threads; for a VOF run whose summary.json has "
-             "no cpu_time_s, the driver's wall seconds times its ranks).", ""]
+             "no cpu_time_s, the driver's wall seconds times its ranks). An SPH run's status gives its largest density "
+             "error max|rho/rho0 - 1| (the weakly compressible model wants about 1 %; the core warns past the "
+             "scene's checks.density_error).", ""]
     hdr = ["run", "solver", "case", "Q [l/s]", "domain (P [m])", "dx / cell [m]", "scheme", "start, inflow", "status",
            "settled head [m]", "t_settled [s]", "tail head [m] (t_end)", "band at P [m]", "settled vs band",
            "tail vs band", "measured [m] (vs)", "paper SPH [m]", "core-s", "particles", "commit", "date"]
@@ -170,6 +234,7 @@ def render(rows: list[Row]) -> str:
             _pct(band_error(r.tail, r.band)), meas, _f(r.paper, ".3f"), _f(r.core_s, ".0f"), r.particles,
             r.commit, r.date]) + " |")
     lines.append("")
+    lines += _render_levers(compare_levers(rows))
     if not any(r.nappe for r in rows):
         return "\n".join(lines)
     lines += ["## Nappes", "",
@@ -197,6 +262,37 @@ def render(rows: list[Row]) -> str:
                                         ap(n["apex_eq2"]), ap(n["apex_wes"])]) + " |")
     lines.append("")
     return "\n".join(lines)
+
+
+def _render_levers(levers: list[Lever]) -> list[str]:
+    if not levers:
+        return []
+    lines = ["## Levers of the cost", "",
+             "Each SPH run that differs from another of the same discharge and spacing in one setting only (the other "
+             "holding the setting's usual value, the most common on this page), beside that base: the head each "
+             "gives (settled, else the tail mean), their difference, the lever's head against the band at its own P, "
+             "the simulated time to the settled head, the core-seconds and their ratio (base / lever: above 1 the "
+             "lever is cheaper), and the largest density error of each. Of several bases, the one that ran nearest "
+             "in time (the same machine load): core-s ratios of runs made far apart are rough.", ""]
+    hdr = ["run", "lever", "base run", "Q [l/s]", "dx [m]", "head [m] (base)", "vs base", "vs band at own P",
+           "t_settled [s] (base)", "core-s (base)", "cheaper by", "max density error (base)"]
+    lines.append("| " + " | ".join(hdr) + " |")
+    lines.append("|" + "---|" * len(hdr))
+    for lv in levers:
+        r, b = lv.run, lv.base
+        hr = r.head if r.head is not None else r.tail
+        hb = b.head if b.head is not None else b.tail
+        val = lambda x: f"{x:g}" if isinstance(x, float) else str(x)  # noqa: E731
+        lines.append("| " + " | ".join([
+            r.run, f"{lv.key}: {val(b.settings[lv.key])} -> {val(r.settings[lv.key])}", b.run,
+            _f(r.Q * 1000, ".0f"), f"{r.resolution:g}", f"{_f(hr)} ({_f(hb)})",
+            _pct((hr - hb) / hb) if hr and hb else "-", _pct(band_error(hr, r.band)),
+            f"{_f(r.t_settled, '.1f')} ({_f(b.t_settled, '.1f')})", f"{_f(r.core_s, '.0f')} ({_f(b.core_s, '.0f')})",
+            f"{b.core_s / r.core_s:.2f}x" if r.core_s and b.core_s else "-",
+            f"{_f(None if r.rho_err is None else 100 * r.rho_err, '.1f')} % ({_f(None if b.rho_err is None else 100 * b.rho_err, '.1f')} %)",
+        ]) + " |")
+    lines.append("")
+    return lines
 
 
 def _default_runs() -> list[Path]:

@@ -64,3 +64,31 @@ def test_nappe_table_scores_the_settled_window_against_eqs_1_and_2(tmp_path):
     assert max(rows["A2-dx0.02-trim"]) < 0.03, rows
     up, low = rows["Q0.156-z3-dx0.02-trim"]
     assert 0.04 < up < 0.06 and 0.04 < low < 0.06, rows
+
+
+def _row(name: str, Q=0.156, dx=0.04, head=0.557, core_s=100.0, mtime=0.0, **changes) -> "Row":
+    from compare.validation import Row
+    settings = {"preset": "improved", "cfl": 0.2, "P": 2.0, "start": "table (at rest)", "inflow": "", "threads": 1}
+    settings.update(changes)
+    return Row(name, "SPH", "", Q, settings["P"], "trim", dx, "-", settings["start"], "steady", head, 10.0, 10.0,
+               None, band(Q, settings["P"]), None, None, core_s, "-", "-", "-", settings=settings, rho_err=0.01,
+               mtime=mtime)
+
+
+def test_a_lever_is_one_setting_off_the_usual_and_pairs_with_the_base_nearest_in_time():
+    from compare.validation import compare_levers, render
+    rows = [_row("base-old", mtime=0.0, core_s=150.0), _row("base-new", mtime=1000.0, core_s=140.0),
+            _row("B1-base", Q=0.089, mtime=990.0),
+            _row("cfl", cfl=0.3, mtime=1100.0, core_s=100.0, head=0.5533),
+            _row("two-at-once", cfl=0.4, P=1.5, mtime=1100.0),       # two settings off every run: no lever
+            _row("cfl-on-P1", cfl=0.3, P=1.0, mtime=20.0),            # a CFL lever on the P lever's run
+            _row("finer", dx=0.02, cfl=0.3, mtime=1100.0),           # no base at its spacing
+            _row("P1", P=1.0, mtime=10.0, core_s=90.0)]
+    levers = {lv.run.run: lv for lv in compare_levers(rows)}
+    assert set(levers) == {"cfl", "P1", "cfl-on-P1"}
+    assert (levers["cfl-on-P1"].key, levers["cfl-on-P1"].base.run) == ("cfl", "P1")
+    assert (levers["cfl"].key, levers["cfl"].base.run) == ("cfl", "base-new")  # the same batch
+    assert (levers["P1"].key, levers["P1"].base.run) == ("P", "base-old")
+    row = next(line for line in render(rows).split("## Levers of the cost")[1].splitlines()
+               if line.startswith("| cfl "))
+    assert "cfl: 0.2 -> 0.3" in row and "1.40x" in row and "-0.7 %" in row
