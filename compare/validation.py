@@ -131,8 +131,11 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
         date = _dt.datetime.fromtimestamp(mtime, _dt.timezone.utc).strftime("%Y-%m-%d")
     mesh = ""
     if run.solver != "sph":
-        lj = (s.get("parameters") or {}).get("lc_jet")
+        prm = s.get("parameters") or {}
+        lj, tp = prm.get("lc_jet"), prm.get("t_plate")
         mesh = f"nappe cells <= {lj:g} m" if lj else "nappe cells up to lc_far"
+        if tp is not None:
+            mesh += ", plate a baffle" if tp == 0 else f", plate {1000 * tp:g} mm"
         scheme = f"{scheme}, {mesh}"
     nappe = None
     if st.settled and nappe_frames > 0:

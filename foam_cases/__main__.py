@@ -41,6 +41,10 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--lc-far", type=float, default=None, help="largest cell [m] (default from --cell)")
     ap.add_argument("--lc-plate", type=float, default=None, help="width of the cells beside the plate [m] "
                     "(default cell/2)")
+    ap.add_argument("--t-plate", type=float, default=None,
+                    help="plate thickness at the crest [m] (default that of meshes/weir.geo, the experiment's 2 mm: "
+                         "one column of cells that wide over the crest sets the time step); 0: a zero-thickness "
+                         "plate, a baffle, whose crest cells are --lc-plate wide")
     ap.add_argument("--lc-jet", type=float, default=None, help="largest cell downstream of the plate, where the "
                     "nappe falls [m] (default 2 cell, at most --lc-far)")
     ap.add_argument("--grow", type=float, default=1.15, help="cell size ratio in the graded blocks [-]")
@@ -64,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"foam_cases: {key}: must be a finite number > 0 and <= {hi:g} (got {v})", file=sys.stderr)
             return 2
     for key, v in (("--Q", args.Q), ("--z", args.z), ("--y-down", args.y_down), ("--lc-far", args.lc_far),
-                   ("--lc-plate", args.lc_plate), ("--lc-jet", args.lc_jet), ("--grow", args.grow)):
+                   ("--lc-plate", args.lc_plate), ("--lc-jet", args.lc_jet), ("--grow", args.grow),
+                   ("--t-plate", args.t_plate)):
         if v is not None and not math.isfinite(v):
             print(f"foam_cases: {key}: must be a finite number (got {v})", file=sys.stderr)
             return 2
@@ -101,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.Q is not None and not Q > 0:
             raise ParameterError(f"foam_cases: --Q: discharge must be > 0 [m^3/s] (got {Q})")
         p = Parameters.for_cell(args.cell, **kw)
-        for key in ("lc_far", "lc_plate", "lc_jet"):
+        for key in ("lc_far", "lc_plate", "lc_jet", "t_plate"):
             if getattr(args, key) is not None:
                 p = Parameters(**{**p.as_dict(), key: getattr(args, key)})
         p.validate("foam_cases")

@@ -88,8 +88,8 @@ zMid        #eval{ 0.5*$width };       // mid-plane of the slab [m]
 gaugeBottom #eval{ -0.5*$P };          // lower end of the gauge column, always under water [m]
 gaugeTop    #eval{ $y_top - 1e-6 };    // upper end of the gauge column [m]
 gNeg        #eval{ -$g };              // [m/s^2]
-ventX0      #eval{ 0.5*$t_plate };     // a box around the plate's downstream face, x = t_plate [m]
-ventX1      #eval{ 1.5*$t_plate };
+ventX0      $t_plate;                  // the first column of cells downstream of the plate [m] (its centres;
+ventX1      #eval{ $t_plate + $lc_plate }; //   t_plate = 0: a baffle, the same x as the upstream face)
 alphaLow    #eval{ -$alphaTol };       // bounds of alpha.water for runTimeControl (controlDict) [-]
 alphaHigh   #eval{ 1 + $alphaTol };
 """
@@ -153,7 +153,12 @@ class Parameters:
             if not (isinstance(v, (int, float)) and not isinstance(v, bool) and abs(v) < 1e300
                     and math.isfinite(v)):
                 bad(f.name, "must be a finite number")
-        for key in ("Q", "z", "P", "L_res", "t_plate", "x_down", "y_top", "width", "lc", "lc_far",
+        if not (isinstance(self.t_plate, (int, float)) and math.isfinite(self.t_plate) and self.t_plate >= 0):
+            bad("t_plate", "must be a finite number >= 0 (0: a zero-thickness plate, a baffle)")
+        elif self.t_plate == 0 and not self.lc_jet < self.lc_far:
+            bad("lc_jet", f"a baffle (t_plate = 0) needs lc_jet < lc_far (got {self.lc_jet} and {self.lc_far}): "
+                "the cells below the crest graded alike on both sides would merge its two faces (meshes/weir.geo)")
+        for key in ("Q", "z", "P", "L_res", "x_down", "y_top", "width", "lc", "lc_far",
                     "lc_plate", "lc_jet", "rho_water", "nu_water", "rho_air", "nu_air", "g", "endTime",
                     "writeInterval", "probeInterval", "maxCo", "maxAlphaCo", "maxDeltaT", "alphaTol"):
             v = getattr(self, key)

@@ -10,7 +10,7 @@ SetFactory("Built-in");
 DefineConstant[
   P       = {2.8,   Name "Parameters/P weir height above the reservoir floor [m]"},
   L_res   = {5.0,   Name "Parameters/L_res reservoir length upstream of the plate [m]"},
-  t_plate = {0.002, Name "Parameters/t_plate plate thickness at the crest [m]"},
+  t_plate = {0.002, Name "Parameters/t_plate plate thickness at the crest [m] (0 in the 3D mesh: a baffle)"},
   x_down  = {1.6,   Name "Parameters/x_down downstream extent of the domain from the crest [m]"},
   y_top   = {0.9,   Name "Parameters/y_top top of the domain above the crest [m]"},
   x_gauge = {-1.5,  Name "Parameters/x_gauge head-gauge station (the paper: 1.5 m upstream) [m]"},
@@ -33,6 +33,9 @@ DefineConstant[
 
 If (dim3 == 0)
   // Outline, counter-clockwise, the plate being a notch of width t_plate between the two regions.
+  If (t_plate <= 0)
+    Error("weir.geo: the 2D outline needs t_plate > 0 (got %g); t_plate = 0 is the 3D mesh's baffle", t_plate);
+  EndIf
   Point(1) = {-L_res, -P,     0, lc};
   Point(2) = {0,      -P,     0, lc};
   Point(3) = {0,       0,     0, lc};   // the crest
@@ -67,9 +70,13 @@ Else
   // the outlet, up to lc_far (downstream of the plate, where the nappe falls, up to lc_jet). Blocks, x: [-L_res, -Gxu] uniform, [-Gxu, 0] graded, [0, t_plate] the crest
   // column (one cell), [t_plate, t_plate + Gxd] graded, [.., x_down] uniform;
   // y upstream: [-P, -Gyu] uniform, [-Gyu, 0] graded, [0, y_top] uniform lc; downstream the same with y_down.
-  If (y_down >= 0 || lc_far < lc || lc_jet < lc || lc_plate <= 0 || grow < 1.0)
-    Error("weir.geo: need y_down < 0, lc_far >= lc, lc_jet >= lc, lc_plate > 0, grow >= 1 (got y_down=%g lc_far=%g lc_jet=%g lc_plate=%g grow=%g)", y_down, lc_far, lc_jet, lc_plate, grow);
+  // t_plate = 0: a zero-thickness plate (a baffle): no crest column; above the crest the upstream and the
+  // downstream blocks share the line x = 0, below it each side has its own (two coincident walls), so the
+  // cells at the crest are lc_plate wide instead of t_plate.
+  If (y_down >= 0 || lc_far < lc || lc_jet < lc || lc_plate <= 0 || grow < 1.0 || t_plate < 0)
+    Error("weir.geo: need y_down < 0, lc_far >= lc, lc_jet >= lc, lc_plate > 0, grow >= 1, t_plate >= 0 (got y_down=%g lc_far=%g lc_jet=%g lc_plate=%g grow=%g t_plate=%g)", y_down, lc_far, lc_jet, lc_plate, grow, t_plate);
   EndIf
+  baffle = (t_plate == 0);
   gr = grow; If (gr < 1.000001) gr = 1.000001; EndIf
   // graded run from size a to size lc_far: n cells, length a (gr^n - 1)/(gr - 1), at most 0.6 of the side
   nxg = Ceil(Log(lc_far/lc_plate)/Log(gr)); If (nxg < 1) nxg = 1; EndIf
@@ -83,6 +90,11 @@ Else
   Gyj = lc*(gr^nygd - 1)/(gr - 1);
   Gxu = Min(Gx, 0.6*L_res);  Gxd = Min(Gxj, 0.6*(x_down - t_plate));
   Gyu = Min(Gy, 0.6*P);      Gyd = Min(Gyj, 0.6*(-y_down));
+  // the built-in kernel merges lines with the same ends (Geometry.AutoCoherence, which the extrusion needs):
+  // the baffle's two faces stay apart only where the two sides are graded differently below the crest
+  If (baffle && Gyu == Gyd)
+    Error("weir.geo: a baffle (t_plate = 0) needs the cells below the crest graded differently on its two sides (lc_jet < lc_far; got lc_jet=%g lc_far=%g): else its two faces merge and the plate vanishes", lc_jet, lc_far);
+  EndIf
   X0 = -L_res; X1 = -Gxu; X2 = 0; X3 = t_plate; X4 = t_plate + Gxd; X5 = x_down;
   Y0 = -P; Y1 = -Gyu; Y2 = 0; Y3 = y_top; D0 = y_down; D1 = -Gyd;
   // upstream points 100 + 10 i + j (x: X0 X1 X2, y: Y0 Y1 Y2 Y3); downstream 200 + 10 i + j (x: X3 X4 X5, y: D0 D1 Y2 Y3)
@@ -91,64 +103,92 @@ Else
   For i In {0:2}
     For j In {0:3}
       Point(100 + 10*i + j) = {xu[i], yu[j], 0, lc};
-      Point(200 + 10*i + j) = {xd[i], yd[j], 0, lc};
+      If (!baffle || i > 0 || j < 2)
+        Point(200 + 10*i + j) = {xd[i], yd[j], 0, lc};
+      EndIf
     EndFor
   EndFor
+  // the downstream blocks' corners at the crest and above it: their own points, or (baffle) the upstream ones
+  c2 = 202; c3 = 203;
+  If (baffle) c2 = 122; c3 = 123; EndIf
   // horizontal lines: 1000 + 10 i + j upstream, 1020 + j crest, 2000 + 10 i + j downstream;
   // vertical lines: 1100 + 10 i + j upstream, 2100 + 10 i + j downstream (j: the row below).
   // Graded lines start at their fine end (Progression grows along the line).
   For j In {0:3}
     Line(1000 + j) = {100 + j, 110 + j};          // X0 -> X1, uniform
     Line(1010 + j) = {120 + j, 110 + j};          // X2 -> X1, graded (fine at the plate)
-    Line(2000 + j) = {200 + j, 210 + j};          // X3 -> X4, graded (fine at the plate)
+    If (j < 2) Line(2000 + j) = {200 + j, 210 + j}; EndIf // X3 -> X4, graded (fine at the plate)
     Line(2010 + j) = {210 + j, 220 + j};          // X4 -> X5, uniform
   EndFor
-  Line(1022) = {122, 202};                        // the crest (plate top)
-  Line(1023) = {123, 203};                        // top of the crest column
+  Line(2002) = {c2, 212};
+  Line(2003) = {c3, 213};
+  If (!baffle)
+    Line(1022) = {122, 202};                      // the crest (plate top)
+    Line(1023) = {123, 203};                      // top of the crest column
+  EndIf
   For i In {0:2}
     Line(1100 + 10*i) = {100 + 10*i, 101 + 10*i}; // Y0 -> Y1, uniform
     Line(1101 + 10*i) = {102 + 10*i, 101 + 10*i}; // Y2 -> Y1, graded (fine at crest level)
     Line(1102 + 10*i) = {102 + 10*i, 103 + 10*i}; // Y2 -> Y3, uniform lc
     Line(2100 + 10*i) = {200 + 10*i, 201 + 10*i}; // D0 -> D1, uniform
-    Line(2101 + 10*i) = {202 + 10*i, 201 + 10*i}; // Y2 -> D1, graded
-    Line(2102 + 10*i) = {202 + 10*i, 203 + 10*i}; // Y2 -> Y3, uniform lc
+    If (i > 0)
+      Line(2101 + 10*i) = {202 + 10*i, 201 + 10*i}; // Y2 -> D1, graded
+      Line(2102 + 10*i) = {202 + 10*i, 203 + 10*i}; // Y2 -> Y3, uniform lc
+    EndIf
   EndFor
+  Line(2101) = {c2, 201};                         // the plate's downstream face, graded
+  If (!baffle) Line(2102) = {202, 203}; EndIf     // baffle: the line 1122 is shared
   Transfinite Curve{1000:1003} = Ceil((L_res - Gxu)/lc_far) + 1;
   Transfinite Curve{1010:1013} = nxg + 1 Using Progression gr;
   Transfinite Curve{2000:2003} = nxgd + 1 Using Progression gr;
   Transfinite Curve{2010:2013} = Ceil((x_down - t_plate - Gxd)/lc_jet) + 1;
-  Transfinite Curve{1022, 1023} = 2;
+  If (!baffle) Transfinite Curve{1022, 1023} = 2; EndIf
   Transfinite Curve{1100, 1110, 1120} = Ceil((P - Gyu)/lc_far) + 1;
   Transfinite Curve{1101, 1111, 1121} = nyg + 1 Using Progression gr;
   Transfinite Curve{2101, 2111, 2121} = nygd + 1 Using Progression gr;
-  Transfinite Curve{1102, 1112, 1122, 2102, 2112, 2122} = Ceil(y_top/lc) + 1;
+  Transfinite Curve{1102, 1112, 1122, 2112, 2122} = Ceil(y_top/lc) + 1;
+  If (!baffle) Transfinite Curve{2102} = Ceil(y_top/lc) + 1; EndIf
   Transfinite Curve{2100, 2110, 2120} = Ceil((-y_down - Gyd)/lc_jet) + 1;
   // blocks, each loop starting with its bottom side (so the extruded laterals come bottom, right, top, left)
   // upstream (i, j): surface 10 + 3 i + j; crest: 16; downstream (i, j): 17 + 3 i + j
   sv[] = {1, -1, 1};                               // vertical line direction per row: up, down, up
   For j In {0:2}
+    lft = 2100 + j; If (baffle && j == 2) lft = 1122; EndIf
     Curve Loop(10 + j) = {1000 + j, sv[j]*(1110 + j), -(1001 + j), -sv[j]*(1100 + j)};
     Curve Loop(13 + j) = {-(1010 + j), sv[j]*(1120 + j), 1011 + j, -sv[j]*(1110 + j)};
-    Curve Loop(17 + j) = {2000 + j, sv[j]*(2110 + j), -(2001 + j), -sv[j]*(2100 + j)};
+    Curve Loop(17 + j) = {2000 + j, sv[j]*(2110 + j), -(2001 + j), -sv[j]*lft};
     Curve Loop(20 + j) = {2010 + j, sv[j]*(2120 + j), -(2011 + j), -sv[j]*(2110 + j)};
   EndFor
-  Curve Loop(16) = {1022, 2102, -1023, -1122};
-  For k In {10:22}
-    Plane Surface(k) = {k};
-    Transfinite Surface{k};
-    Recombine Surface{k};
+  sf[] = {10:15};
+  If (!baffle)
+    Curve Loop(16) = {1022, 2102, -1023, -1122};
+    sf[] += 16;
+  EndIf
+  sf[] += {17:22};
+  For k In {0:#sf[]-1}
+    Plane Surface(sf[k]) = {sf[k]};
+    Transfinite Surface{sf[k]};
+    Recombine Surface{sf[k]};
   EndFor
-  ext[] = Extrude {0, 0, width} { Surface{10:22}; Layers{1}; Recombine; };
-  // ext[6 k]: the far face of surface 10 + k, ext[6 k + 1]: its volume, ext[6 k + 2 .. 6 k + 5]: the
-  // faces swept from its bottom, right, top, left sides
+  ext[] = Extrude {0, 0, width} { Surface{sf[]}; Layers{1}; Recombine; };
+  // ext[6 k]: the far face of surface sf[k], ext[6 k + 1]: its volume, ext[6 k + 2 .. 6 k + 5]: the
+  // faces swept from its bottom, right, top, left sides; without the crest column (16) the downstream
+  // surfaces 17-22 come one place earlier
+  d = baffle;
   Physical Surface("walls") = {ext[2], ext[20]};
-  Physical Surface("weir") = {ext[21], ext[27], ext[38], ext[47], ext[53]};
-  Physical Surface("outlet") = {ext[44], ext[62]};
-  Physical Surface("atmosphere") = {ext[16], ext[34], ext[40], ext[58], ext[76], ext[63], ext[69], ext[75]};
+  weirs[] = {ext[21], ext[27]};
+  If (!baffle) weirs[] += ext[38]; EndIf
+  weirs[] += {ext[6*(7-d) + 5], ext[6*(8-d) + 5]};
+  Physical Surface("weir") = {weirs[]};
+  Physical Surface("outlet") = {ext[6*(7-d) + 2], ext[6*(10-d) + 2]};
+  atm[] = {ext[16], ext[34]};
+  If (!baffle) atm[] += ext[40]; EndIf
+  atm[] += {ext[6*(9-d) + 4], ext[6*(12-d) + 4], ext[6*(10-d) + 3], ext[6*(11-d) + 3], ext[6*(12-d) + 3]};
+  Physical Surface("atmosphere") = {atm[]};
   Physical Surface("inlet") = {ext[5], ext[11], ext[17]};
-  fb[] = {10:22};
+  fb[] = {sf[]};
   vol[] = {};
-  For k In {0:12}
+  For k In {0:#sf[]-1}
     fb[] += ext[6*k];
     vol[] += ext[6*k + 1];
   EndFor

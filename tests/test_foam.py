@@ -5,6 +5,7 @@ All tests need OpenFOAM v1912 (foamDictionary, gmsh, gmshToFoam, interFoam); the
 from __future__ import annotations
 
 import json
+import math
 import re
 import shutil
 import subprocess
@@ -128,29 +129,42 @@ def test_help():
     assert r.returncode == 0 and "--cell" in r.stdout and "--np" in r.stdout
 
 
-def test_mesh_patches_and_hexahedra(tmp_path):
-    """gmsh (dim3 = 1) -> gmshToFoam -> changeDictionary: hexahedra only, one cell thick, patch types,
-    and the patch areas of the geometry."""
-    p = Parameters.for_cell(0.08)
-    case = prepare(tmp_path / "case", p)
+def _mesh(case: Path, p: Parameters) -> tuple[str, str]:
+    """gmsh (dim3 = 1) -> gmshToFoam -> changeDictionary -> topoSet -> createPatch in CASE; checkMesh's
+    output and the expanded constant/polyMesh/boundary"""
     env = _env(case)
     keys = []
     for key in ("P", "L_res", "t_plate", "x_down", "y_down", "y_top", "x_gauge", "width", "lc", "lc_far",
                 "lc_plate", "lc_jet", "grow"):
         keys += ["-setnumber", key, repr(getattr(p, key))]
     gmsh = shutil.which("gmsh", path=env["PATH"])
-    subprocess.run([gmsh, "-3", "-setnumber", "dim3", "1", *keys, "-format", "msh2", "-o",
-                    "constant/weir.msh", "constant/weir.geo"], cwd=case, env=env, check=True,
-                   capture_output=True, timeout=120)
+    r = subprocess.run([gmsh, "-3", "-setnumber", "dim3", "1", *keys, "-format", "msh2", "-o",
+                        "constant/weir.msh", "constant/weir.geo"], cwd=case, env=env, check=True,
+                       capture_output=True, text=True, timeout=120)
+    errors = [ln for ln in (r.stdout + r.stderr).splitlines() if ln.startswith("Error")]
+    if errors:  # gmsh 4.15 exits 0 after a .geo's Error()
+        raise RuntimeError("\n".join(errors))
     for cmd in (["gmshToFoam", "constant/weir.msh"], ["changeDictionary"], ["topoSet"],
                 ["createPatch", "-overwrite"]):
         subprocess.run(cmd, cwd=case, env=env, check=True, capture_output=True, timeout=120)
     r = subprocess.run(["checkMesh"], cwd=case, env=env, capture_output=True, text=True, timeout=120)
-    assert "Mesh OK" in r.stdout, r.stdout[-3000:]
-    n_cells = int(r.stdout.split("cells:")[1].split()[0])
-    n_hex = int(r.stdout.split("hexahedra:")[1].split()[0])
+    return r.stdout, _expand(case, "constant/polyMesh/boundary")
+
+
+def _n_faces(bnd: str, patch: str) -> int:
+    return int(_entry(bnd.split("\n    " + patch + "\n", 1)[1].split("}", 1)[0], "nFaces"))
+
+
+def test_mesh_patches_and_hexahedra(tmp_path):
+    """gmsh (dim3 = 1) -> gmshToFoam -> changeDictionary: hexahedra only, one cell thick, patch types,
+    and the patch areas of the geometry."""
+    p = Parameters.for_cell(0.08)
+    case = prepare(tmp_path / "case", p)
+    out, bnd = _mesh(case, p)
+    assert "Mesh OK" in out, out[-3000:]
+    n_cells = int(out.split("cells:")[1].split()[0])
+    n_hex = int(out.split("hexahedra:")[1].split()[0])
     assert n_hex == n_cells
-    bnd = _expand(case, "constant/polyMesh/boundary")
     types = {}
     for name in ("inlet", "outlet", "atmosphere", "walls", "weir", "frontAndBack", "vent"):
         block = bnd.split("\n    " + name + "\n", 1)[1].split("}", 1)[0]
@@ -158,15 +172,37 @@ def test_mesh_patches_and_hexahedra(tmp_path):
     assert types == {"inlet": "patch", "outlet": "patch", "atmosphere": "patch", "walls": "wall",
                      "weir": "wall", "frontAndBack": "empty", "vent": "patch"}
     # the vent: the plate's downstream face between y_vent_bottom and y_vent_top (0.4 m of it)
-    vent = bnd.split("\n    vent\n", 1)[1].split("}", 1)[0]
-    assert int(_entry(vent, "nFaces")) >= 2
+    assert _n_faces(bnd, "vent") >= 2
     # one cell thick: frontAndBack carries two faces per cell
-    block = bnd.split("frontAndBack", 1)[1].split("}", 1)[0]
-    assert int(_entry(block, "nFaces")) == 2 * n_cells
+    assert _n_faces(bnd, "frontAndBack") == 2 * n_cells
     # the mesh fills the outline of meshes/weir.geo: its volume is the outline's area times the width
     area = (p.L_res * (p.P + p.y_top) + p.t_plate * p.y_top + (p.x_down - p.t_plate) * (p.y_top - p.y_down))
-    vol = float(r.stdout.split("Total volume =")[1].split()[0].rstrip("."))
+    vol = float(out.split("Total volume =")[1].split()[0].rstrip("."))
     assert vol == pytest.approx(area * p.width, rel=1e-9)
+
+
+def test_a_zero_thickness_plate_is_a_baffle_with_the_vent_on_its_downstream_side(tmp_path):
+    """t_plate = 0: no crest column, the plate's two faces coincide (two walls at x = 0, one cell each side),
+    the mesh is whole above the crest, and the vent takes the downstream side only (as many faces as the
+    2 mm plate's vent)."""
+    thick = Parameters(**{**Parameters.for_cell(0.08).as_dict(), "lc_jet": 0.08})
+    thin = Parameters(**{**thick.as_dict(), "t_plate": 0.0})
+    (out0, bnd0), (out1, bnd1) = (_mesh(prepare(tmp_path / n, p), p) for n, p in (("thick", thick), ("thin", thin)))
+    assert "Mesh OK" in out1, out1[-3000:]
+    cells = [int(o.split("cells:")[1].split()[0]) for o in (out0, out1)]
+    rows = math.ceil(thick.y_top / thick.lc)
+    assert cells[1] == cells[0] - rows  # the crest column is gone, nothing else
+    assert _n_faces(bnd1, "weir") == _n_faces(bnd0, "weir") - 1  # less the crest face; both faces kept
+    assert _n_faces(bnd1, "vent") == _n_faces(bnd0, "vent") >= 2
+    area = thin.L_res * (thin.P + thin.y_top) + thin.x_down * (thin.y_top - thin.y_down)
+    vol = float(out1.split("Total volume =")[1].split()[0].rstrip("."))
+    assert vol == pytest.approx(area * thin.width, rel=1e-9)
+    # graded alike on both sides, the two faces would merge into one line: refused, naming the keys
+    same = Parameters(**{**thin.as_dict(), "lc_jet": thin.lc_far})
+    with pytest.raises(ParameterError, match="lc_jet"):
+        same.validate("test")
+    with pytest.raises(RuntimeError, match="lc_jet < lc_far"):
+        _mesh(prepare(tmp_path / "same", thin), same)  # the .geo's own check, past the Python one
 
 
 def test_coarse_run_settles_near_measured_head_and_conserves_mass(tmp_path):
