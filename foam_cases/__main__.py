@@ -110,7 +110,8 @@ def main(argv: list[str] | None = None) -> int:
             if getattr(args, key) is not None:
                 p = Parameters(**{**p.as_dict(), key: getattr(args, key)})
         p.validate("foam_cases")
-        out = args.resume or args.output or Path("runs") / "foam" / f"{name}-cell{args.cell:g}"
+        plate = "" if args.t_plate is None else ("-baffle" if args.t_plate == 0 else f"-tplate{args.t_plate:g}")
+        out = args.resume or args.output or Path("runs") / "foam" / f"{name}-cell{args.cell:g}{plate}"
         if args.check:
             what = check_run_dir(out, args.force, args.resume is not None)
             print(f"foam_cases: options valid; would {what} {out} (about {p.cells_estimate():.3g} cells)")

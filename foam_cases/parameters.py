@@ -156,8 +156,8 @@ class Parameters:
         if not (isinstance(self.t_plate, (int, float)) and math.isfinite(self.t_plate) and self.t_plate >= 0):
             bad("t_plate", "must be a finite number >= 0 (0: a zero-thickness plate, a baffle)")
         elif self.t_plate == 0 and not self.lc_jet < self.lc_far:
-            bad("lc_jet", f"a baffle (t_plate = 0) needs lc_jet < lc_far (got {self.lc_jet} and {self.lc_far}): "
-                "the cells below the crest graded alike on both sides would merge its two faces (meshes/weir.geo)")
+            bad("lc_jet", f"a baffle (t_plate = 0) needs lc_jet < lc_far = {self.lc_far:g} m: the cells below the "
+                "crest graded alike on both sides would merge its two faces (meshes/weir.geo)")
         for key in ("Q", "z", "P", "L_res", "x_down", "y_top", "width", "lc", "lc_far",
                     "lc_plate", "lc_jet", "rho_water", "nu_water", "rho_air", "nu_air", "g", "endTime",
                     "writeInterval", "probeInterval", "maxCo", "maxAlphaCo", "maxDeltaT", "alphaTol"):
