@@ -38,15 +38,11 @@ from .weir import cases_of, resolve_case
 CORE = Path(os.environ.get("SPH_CORE", REPO / "build" / "sph"))  # the C core (make build/sph); SPH_CORE overrides
 SCENES = Path(__file__).resolve().parent / "scenes"
 WEIR_SCENE = SCENES / "weir.toml"
-WARM_T_MIN = 2.0  # [s] the steady rule's t_min after a warm start (weirlab.settle.RULE otherwise): no filling to wait for
 
 
 def start_overrides(start: str) -> list[str]:
-    """The scene overrides of ``--start``: weir.start, and after a warm start the steady rule's t_min."""
-    ov = [f'weir.start="{start}"']
-    if start == "weir_equations":
-        ov.append(f"run.steady.t_min={WARM_T_MIN!r}")
-    return ov
+    """The scene overrides of ``--start`` (the weir section sets the steady rule's t_min a start needs)."""
+    return [f'weir.start="{start}"']
 BENCH_SCENE = SCENES / "bench_dambreak.toml"
 
 
@@ -80,8 +76,8 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--domain", choices=("full", "trim"), default=None, help="the paper's domain or the trimmed one")
     w.add_argument("--start", choices=("table", "weir_equations"), default=None,
                    help="table: the reservoir at rest at depth z (the scene's default); weir_equations: a warm start "
-                        "at the weir equations' head with the nappe of Eqs. 1-2 flowing, whose steady rule may "
-                        f"settle from t_min = {WARM_T_MIN:g} s (no filling to wait for; sph/WEIR.md)")
+                        "at the weir equations' head with the nappe of Eqs. 1-2 flowing, whose steady rule begins "
+                        "only after one turnover of the reservoir, L (P + h) / q (sph/WEIR.md)")
     w.add_argument("--t-end", type=float, default=None, metavar="s", help="simulated time (default 30 s)")
     g = w.add_mutually_exclusive_group()
     g.add_argument("--until-steady", dest="steady", action="store_true", default=True,

@@ -62,6 +62,7 @@ class Built:
     c0: float = 0.0        # [m/s] explicit speed of sound (0: the core's automatic rule)
     c0_vmax: float = 0.0   # [m/s] expected max |v| for the automatic rule
     info: dict[str, Any] = field(default_factory=dict)  # Q, q, z, level, parameters: for the CLI
+    t_min: float = 0.0     # [s] the earliest the steady rule may begin (0: the scene's run.steady.t_min)
 
 
 def read_geo(path: str | os.PathLike, overrides: dict[str, float] | None = None,
@@ -261,9 +262,14 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         raise SceneError(scene_file, f"weir.{dom}.geo.x_gauge", "the gauge must lie in the reservoir", x_gauge)
 
     start = w.get("start", "table")
+    t_min = 0.0
     if start == "weir_equations":
         level = weir_equation_head(q, prm["P"], g)
         fluid = warm_start(x_in, y_floor, x_face, level, q, prm["P"], g, dx, y_top)
+        # the approach flow the warm start sets (uniform) is not the developed one: the head stands on a
+        # plateau below the steady head until the reservoir's water has been replaced once, which the 2 s
+        # windows of the steady rule cannot see (sph/WEIR.md): the rule begins after that turnover
+        t_min = (x_face - x_in) * (level - y_floor) / q
     else:
         fluid = [{"name": "reservoir",
                   "polygon": [[x_in, y_floor], [x_face, y_floor], [x_face, level], [x_in, level]],
@@ -312,7 +318,9 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
             "v_fall": v_fall, "params": prm, "geometry": str(geo_path), "y_down": y_down,
             "measured": measured_head(Q),
             "h_sph_paper": next((r.head for r in paper_sph(Q) if r.name == case), None)}
-    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info)
+    # [s] L (P + h) / q at the weir equations' head: the time the reservoir's water takes to be replaced once
+    info["t_turnover"] = (x_face - x_in) * (weir_equation_head(q, prm["P"], g) - y_floor) / q
+    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min)
 
 
 def weir_equation_head(q: float, P: float, g: float) -> float:

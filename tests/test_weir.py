@@ -186,6 +186,11 @@ def test_warm_start_is_the_weir_equations_head_with_the_nappe_flowing(tmp_path):
         ym = 0.5 * h * (float(lower_nappe(xm / h)) + float(upper_nappe(xm / h)))
         assert math.hypot(*f["velocity"]) == pytest.approx(math.sqrt(2 * g * (H - ym)), rel=1e-9)
     assert r["inlets"][0]["follow_level"] is True
+    # the steady rule begins after one turnover of the reservoir, L (P + h) / q, not before (the warm start's
+    # uniform approach flow plateaus below the steady head until then); the table start keeps the rule's t_min
+    L = 3.0  # [m] the trimmed reservoir (sph/scenes/weir.toml)
+    assert r["run"]["steady"]["t_min"] == pytest.approx(L * (P + h) / q)
+    assert _resolve('weir.case="B1"', "numerics.dx=0.08")["run"]["steady"]["t_min"] == RULE["t_min"]
     _core_or_skip()
     run = tmp_path / "warm"
     out = subprocess.run([sys.executable, "-m", "sph", "weir", "--case", "B1", "--dx", "0.08", "--start",
