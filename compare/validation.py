@@ -276,7 +276,7 @@ def _render_levers(levers: list[Lever]) -> list[str]:
     lines = ["## Levers of the cost", "",
              "Each SPH run that differs from another of the same discharge and spacing in one setting only (the other "
              "holding the setting's usual value, the most common on this page), beside that base: the head each "
-             "gives (settled, else the tail mean), their difference, the lever's head against the band at its own P, "
+             "gives (the tail mean where the run ran on past its settling, else the settled head), their difference, the lever's head against the band at its own P, "
              "the simulated time to the settled head, the core-seconds and their ratio (base / lever: above 1 the "
              "lever is cheaper), and the largest density error of each. Of several bases, the one that ran nearest "
              "in time (the same machine load): core-s ratios of runs made far apart are rough.", ""]
@@ -286,8 +286,8 @@ def _render_levers(levers: list[Lever]) -> list[str]:
     lines.append("|" + "---|" * len(hdr))
     for lv in levers:
         r, b = lv.run, lv.base
-        hr = r.head if r.head is not None else r.tail
-        hb = b.head if b.head is not None else b.tail
+        hr = r.tail if r.tail is not None else r.head  # a run that ran on: its tail is the later, better head
+        hb = b.tail if b.tail is not None else b.head
         val = lambda x: f"{x:g}" if isinstance(x, float) else str(x)  # noqa: E731
         lines.append("| " + " | ".join([
             r.run, f"{lv.key}: {val(b.settings[lv.key])} -> {val(r.settings[lv.key])}", b.run,
