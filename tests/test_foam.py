@@ -87,7 +87,7 @@ def test_every_parameter_reaches_the_dictionaries(tmp_path):
     ts = _expand(case, "system/topoSetDict")
     vbox = re.search(r"box\s*\(([^)]*)\)\s*\(([^)]*)\)", ts)
     assert [float(b) for b in (vbox.group(1) + " " + vbox.group(2)).split()] == pytest.approx(
-        [0.001, -0.45, -1, 0.003, -0.12, 1])
+        [0.002, -0.45, -1, 0.002 + 0.02, -0.12, 1])  # the first cell column downstream: t_plate to t_plate + lc_plate
     assert int(value("system/decomposeParDict", "numberOfSubdomains")) == 3
     assert value("system/decomposeParDict", "coeffs/n").replace(" ", "") == "(311)"
     # the geometry and mesh values reach gmsh through Allrun's foamDictionary calls
