@@ -270,6 +270,10 @@ def render(rows: list[Row]) -> str:
     return "\n".join(lines)
 
 
+def _val(x) -> str:
+    return f"{x:g}" if isinstance(x, float) else str(x)
+
+
 def _render_levers(levers: list[Lever]) -> list[str]:
     if not levers:
         return []
@@ -288,9 +292,8 @@ def _render_levers(levers: list[Lever]) -> list[str]:
         r, b = lv.run, lv.base
         hr = r.tail if r.tail is not None else r.head  # a run that ran on: its tail is the later, better head
         hb = b.tail if b.tail is not None else b.head
-        val = lambda x: f"{x:g}" if isinstance(x, float) else str(x)  # noqa: E731
         lines.append("| " + " | ".join([
-            r.run, f"{lv.key}: {val(b.settings[lv.key])} -> {val(r.settings[lv.key])}", b.run,
+            r.run, f"{lv.key}: {_val(b.settings[lv.key])} -> {_val(r.settings[lv.key])}", b.run,
             _f(r.Q * 1000, ".0f"), f"{r.resolution:g}", f"{_f(hr)} ({_f(hb)})",
             _pct((hr - hb) / hb) if hr and hb else "-", _pct(band_error(hr, r.band)),
             f"{_f(r.t_settled, '.1f')} ({_f(b.t_settled, '.1f')})", f"{_f(r.core_s, '.0f')} ({_f(b.core_s, '.0f')})",

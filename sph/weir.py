@@ -262,6 +262,8 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         raise SceneError(scene_file, f"weir.{dom}.geo.x_gauge", "the gauge must lie in the reservoir", x_gauge)
 
     start = w.get("start", "table")
+    # [s] L (P + h) / q at the weir equations' head: the time the reservoir's water takes to be replaced once
+    t_turnover = (x_face - x_in) * (weir_equation_head(q, prm["P"], g) - y_floor) / q
     t_min = 0.0
     if start == "weir_equations":
         level = weir_equation_head(q, prm["P"], g)
@@ -269,7 +271,7 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         # the approach flow the warm start sets (uniform) is not the developed one: the head stands on a
         # plateau below the steady head until the reservoir's water has been replaced once, which the 2 s
         # windows of the steady rule cannot see (sph/WEIR.md): the rule begins after that turnover
-        t_min = (x_face - x_in) * (level - y_floor) / q
+        t_min = t_turnover
     else:
         fluid = [{"name": "reservoir",
                   "polygon": [[x_in, y_floor], [x_face, y_floor], [x_face, level], [x_in, level]],
@@ -318,8 +320,7 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
             "v_fall": v_fall, "params": prm, "geometry": str(geo_path), "y_down": y_down,
             "measured": measured_head(Q),
             "h_sph_paper": next((r.head for r in paper_sph(Q) if r.name == case), None)}
-    # [s] L (P + h) / q at the weir equations' head: the time the reservoir's water takes to be replaced once
-    info["t_turnover"] = (x_face - x_in) * (weir_equation_head(q, prm["P"], g) - y_floor) / q
+    info["t_turnover"] = t_turnover
     return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min)
 
 
