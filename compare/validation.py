@@ -11,7 +11,10 @@ the nappes of every settled run over its settled window (compare.analysis + comp
 the RMS distance of the upper and lower nappe from Eqs. 1 and 2 (in units of the run's own head h), and the
 lower nappe's apex against Eq. 2's and the WES crest's. A third pairs each SPH run that differs from another of
 the same discharge and spacing in one setting only (CFL, P, start, scheme, threads) with that base: the levers
-of the cost, each measured on its own (its head against the base's, and the core-seconds of both).
+of the cost, each measured on its own (its head against the base's, and the core-seconds of both). A fourth
+gives the head's convergence in the resolution: the observed order, the extrapolated head and the GCI of each
+sequence of runs that differ in their resolution only (compare.convergence); a fifth the memory of the start:
+the heads of the runs that differ in their start only.
 
 ``python -m studies weir-runs`` (``make weir-runs``) makes such run directories.
 """
@@ -28,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import analyse
+from .convergence import describe, fit_order
 from .readers import RunError, read_run
 from .scores import score_run
 from weirlab import rundir
@@ -67,6 +71,8 @@ class Row:
     settings: dict | None = None  # SPH: what a lever changes (compare_levers): scheme keys, P, start, threads
     rho_err: float | None = None  # SPH: the largest density error max|rho/rho0 - 1| [-]
     mtime: float = 0.0  # [s since the epoch] when summary.json was written (pairs a lever with its base)
+    family: tuple = ()  # every setting but the resolution: runs of one family form a convergence sequence
+    level: float | None = None  # SPH table start: the initial level above the crest [m] (z - P)
 
 
 band = weir_band  # the name this page's callers and tests use
@@ -94,13 +100,15 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
     run = read_run(path)
     s = run.summary
     num = s.get("numerics", {}) if run.solver == "sph" else {}
-    start = "-"
+    start, level = "-", None
     if run.solver == "sph":
         scheme = (f"{num.get('preset', '?')} ({num.get('integrator', '?')}, {num.get('boundary', '?')} walls, "
                   f"CFL {num.get('cfl', '?')})")
         try:
             scene = json.loads((path / "scene.json").read_text())
             inl = (scene.get("inlets") or [{}])[0]
+            if len(scene.get("fluid", [])) == 1:  # a table start: the reservoir at rest up to this level [m]
+                level = scene["fluid"][0].get("free_surface")
             start = ("warm (weir equations)" if len(scene.get("fluid", [])) > 1 else "table (at rest)") + (
                 ", inflow over the water column" if inl.get("follow_level") else
                 f", inflow below y = {inl.get('p1', [0, 0])[1]:g} m")
@@ -130,10 +138,12 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
     if sj.exists():
         mtime = sj.stat().st_mtime
         date = _dt.datetime.fromtimestamp(mtime, _dt.timezone.utc).strftime("%Y-%m-%d")
-    mesh = ""
+    mesh, family = "", ()
     if run.solver != "sph":
         prm = s.get("parameters") or {}
         lj, tp = prm.get("lc_jet"), prm.get("t_plate")
+        family = (("lc_jet / cell", round(lj / run.resolution, 6) if lj and run.resolution else None),
+                  ("t_plate", tp))
         mesh = f"nappe cells <= {lj:g} m" if lj else "nappe cells up to lc_far"
         if tp is not None:
             mesh += ", plate a baffle" if tp == 0 else f", plate {1000 * tp:g} mm"
@@ -147,14 +157,17 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
                      "apex_wes": sc.apex_wes}
         except (RunError, OSError, ValueError) as exc:
             nappe = {"error": str(exc)}
+    settings = _settings(num, P, start, s) if run.solver == "sph" else None
+    if settings is not None:
+        family = tuple(sorted((k, repr(v)) for k, v in {**settings, "level": level}.items()))
     return Row(run.name, "SPH" if run.solver == "sph" else "VOF", _case(run.name, run.Q), run.Q, P, domain,
                run.resolution, scheme, start, _status(s), st.mean if st.settled else None,
                st.t_settled if st.settled else None, t_end, tail,
                band(run.Q, P) if run.Q else None, MEASURED_HEAD.get(round(run.Q, 3)) if run.Q else None,
                next((r.head for r in PAPER_SPH if r.name == _case(run.name, run.Q)), None),
                core_s, particles, str(s.get("git_commit", "?"))[:10], date, mesh, nappe,
-               _settings(num, P, start, s) if run.solver == "sph" else None,
-               (s.get("health") or {}).get("rho_err_max") if run.solver == "sph" else None, mtime)
+               settings, (s.get("health") or {}).get("rho_err_max") if run.solver == "sph" else None, mtime, family,
+               level)
 
 
 LEVER_KEYS = ("preset", "kernel", "viscosity", "boundary", "density", "integrator", "cfl", "h_over_dx")
@@ -200,6 +213,103 @@ def compare_levers(rows: list[Row]) -> list[Lever]:
     return sorted(best.values(), key=lambda lv: (lv.key, lv.run.Q, -lv.run.resolution, lv.run.run))
 
 
+@dataclass
+class Sequence:
+    rows: list[Row]  # one run per resolution, coarsest first
+    fit: dict | None  # compare.convergence.fit_order of their settled heads (three or more resolutions)
+
+
+def convergence_sequences(rows: list[Row]) -> list[Sequence]:
+    """The settled runs of one solver and discharge that differ in their resolution only (the same
+    ``family``: every other setting equal), two or more resolutions: the head's convergence. Of several runs
+    at one resolution, the newest."""
+    groups: dict[tuple, dict[float, Row]] = {}
+    for r in rows:
+        if r.head is None or r.Q is None or not r.family:
+            continue
+        g = groups.setdefault((r.solver, round(r.Q, 6), r.family), {})
+        key = round(r.resolution, 9)
+        if key not in g or r.mtime > g[key].mtime:
+            g[key] = r
+    out = []
+    for g in groups.values():
+        if len(g) < 2:
+            continue
+        seq = sorted(g.values(), key=lambda r: -r.resolution)
+        out.append(Sequence(seq, fit_order([r.resolution for r in seq], [r.head for r in seq])))
+    return sorted(out, key=lambda q: (q.rows[0].solver, q.rows[0].Q, q.rows[0].run))
+
+
+def _render_convergence(seqs: list[Sequence]) -> list[str]:
+    if not seqs:
+        return []
+    lines = ["## Convergence in the resolution", "",
+             "The settled heads of the runs of one solver and discharge that differ in their resolution only (the "
+             "newest run at each): the observed order p of h(dx) = h0 + C dx^p through three or more of them "
+             "(generalised Richardson extrapolation; Roache 1998, Celik et al. 2008), the extrapolated head h0, "
+             "and the grid convergence index of the finest head (GCI, Celik et al. 2008, safety factor 1.25): the "
+             "finest head is within it of h0 if the sequence is asymptotic. An order at the search bound, or an "
+             "oscillatory sequence, says the heads are not yet in the asymptotic range: their differences are "
+             "then of the size of the settled head's own scatter (a few mm for the SPH).", ""]
+    hdr = ["solver", "Q [l/s]", "runs (coarsest first)", "dx / cell [m]", "settled heads [m]", "observed order",
+           "extrapolated h0 [m]", "GCI of the finest", "finest vs band at P", "h0 vs band at P"]
+    lines.append("| " + " | ".join(hdr) + " |")
+    lines.append("|" + "---|" * len(hdr))
+    for q in seqs:
+        f, fine = q.fit, q.rows[-1]
+        h0 = f["h0"] if f and f["p"] is not None else None
+        lines.append("| " + " | ".join([
+            fine.solver, _f(fine.Q * 1000, ".0f"), ", ".join(r.run for r in q.rows),
+            " / ".join(f"{r.resolution:g}" for r in q.rows), " / ".join(_f(r.head) for r in q.rows),
+            describe(f) if f else "two resolutions: no order", _f(h0),
+            _pct(f["gci_fine"]).lstrip("+") if f and f["gci_fine"] is not None else "-",
+            _pct(band_error(fine.head, fine.band)), _pct(band_error(h0, fine.band)) if h0 else "-"]) + " |")
+    lines.append("")
+    return lines
+
+
+def start_memory(rows: list[Row]) -> list[list[Row]]:
+    """The settled SPH runs of one discharge and spacing that differ in their start only (table start at
+    another level, or warm start): does the head remember where the run began? Of several runs with one
+    start, the newest; groups of two or more starts, each ordered by start."""
+    groups: dict[tuple, dict[tuple, Row]] = {}
+    for r in rows:
+        if r.settings is None or r.head is None or r.Q is None:
+            continue
+        rest = tuple(sorted((k, repr(v)) for k, v in r.settings.items() if k != "start"))
+        g = groups.setdefault((round(r.Q, 6), round(r.resolution, 9), rest), {})
+        key = (r.settings["start"], -1.0 if r.level is None else r.level)
+        if key not in g or r.mtime > g[key].mtime:
+            g[key] = r
+    out = [[g[k] for k in sorted(g)] for g in groups.values() if len(g) >= 2]
+    return sorted(out, key=lambda g: (g[0].Q, -g[0].resolution, g[0].run))
+
+
+def _render_start_memory(groups: list[list[Row]]) -> list[str]:
+    if not groups:
+        return []
+    lines = ["## Memory of the start", "",
+             "SPH runs of one discharge and spacing that differ in their start only: the table start (the reservoir "
+             "at rest up to the level z - P above the crest) at different levels, and the warm start (the weir "
+             "equations' level and nappe). A model without memory of its start settles to one head from each: the "
+             "spread is (largest - smallest) / mean, of the settled heads and, where two or more runs ran on past "
+             "their settling, of their tail means.", ""]
+    hdr = ["Q [l/s]", "dx [m]", "runs", "starts", "settled heads [m]", "spread", "tail heads [m]", "tail spread"]
+    lines.append("| " + " | ".join(hdr) + " |")
+    lines.append("|" + "---|" * len(hdr))
+    spread = lambda v: f"{100 * (max(v) - min(v)) / (sum(v) / len(v)):.1f} %" if len(v) >= 2 else "-"  # noqa: E731
+    for g in groups:
+        heads = [r.head for r in g]
+        tails = [r.tail for r in g if r.tail is not None]
+        starts = [r.settings["start"].split(" (")[0] + (f" at {r.level:g} m" if r.level is not None else "")
+                  for r in g]
+        lines.append("| " + " | ".join([
+            _f(g[0].Q * 1000, ".0f"), f"{g[0].resolution:g}", ", ".join(r.run for r in g), "; ".join(starts),
+            " / ".join(_f(h) for h in heads), spread(heads), " / ".join(_f(r.tail) for r in g), spread(tails)]) + " |")
+    lines.append("")
+    return lines
+
+
 def _f(v, fmt=".4f") -> str:
     return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)
 
@@ -241,6 +351,8 @@ def render(rows: list[Row]) -> str:
             r.commit, r.date]) + " |")
     lines.append("")
     lines += _render_levers(compare_levers(rows))
+    lines += _render_convergence(convergence_sequences(rows))
+    lines += _render_start_memory(start_memory(rows))
     if not any(r.nappe for r in rows):
         return "\n".join(lines)
     lines += ["## Nappes", "",

@@ -29,7 +29,11 @@ Guarantees (tests/test_engine.py):
 - Each result carries the job's CPU seconds (``JobResult.cpu_s``: the solver and its children, all threads),
   measured by the process that ran it (one job at a time per worker).
 - The results are those of running the jobs one after the other: each job is its own process with its own
-  thread count, and the results come back in the order of ``jobs``.
+  thread count, and the results come back in the order of ``jobs``. A solver run by a Dask worker gets the
+  environment of the process that started the study, not the one Dask's nanny gives its workers
+  (``distributed.nanny.pre-spawn-environ``: MALLOC_TRIM_THRESHOLD_=65536 and one BLAS/OpenMP thread). That
+  trim threshold makes glibc hand the heap back to the kernel after every free above 64 KiB: interFoam, whose
+  fields at 1 cm cells are a few hundred KiB, then spent more time in page faults than in its solver.
 """
 from __future__ import annotations
 
@@ -128,8 +132,24 @@ def _failure_message(job: Job) -> str:
     return lines[-1].strip() if lines else "no message (see the log)"
 
 
-def execute(job: Job, stop: Callable[[], bool] = lambda: False) -> JobResult:
-    """Run one job here and now (a finished run is reused); ``stop()`` is polled every POLL_S while it runs."""
+def dask_worker_environ() -> dict[str, str | None]:
+    """The variables Dask's nanny sets in its worker processes, with this process's own values of them (None:
+    not set here): what a job run by a worker restores (``execute(environ=...)``). Call it before starting a
+    LocalCluster: its nannies set them in the process that starts them as well."""
+    import dask  # noqa: PLC0415
+    import distributed  # noqa: F401, PLC0415  (registers the distributed.* configuration)
+
+    keys = set()
+    for name in ("distributed.nanny.pre-spawn-environ", "distributed.nanny.environ"):
+        keys |= set(dask.config.get(name, None) or {})
+    return {k: os.environ.get(k) for k in sorted(keys)}
+
+
+def execute(job: Job, stop: Callable[[], bool] = lambda: False,
+            environ: dict[str, str | None] | None = None) -> JobResult:
+    """Run one job here and now (a finished run is reused); ``stop()`` is polled every POLL_S while it runs.
+    ``environ``: variables to set (a value) or unset (None) in the solver's environment beside this process's
+    (a Dask worker passes the study's own values of what its nanny changed: ``dask_worker_environ``)."""
     if job.finished():
         return JobResult(job, "reused", None, f"{job.run_dir}: finished run ({job.summary().get('status')})")
     if stop():
@@ -139,7 +159,13 @@ def execute(job: Job, stop: Callable[[], bool] = lambda: False) -> JobResult:
         argv = list(job.resume)
     elif job.run_dir.exists() and any(job.run_dir.iterdir()):
         argv += list(job.force)
-    env = dict(os.environ, OMP_NUM_THREADS=str(job.threads))
+    env = dict(os.environ)
+    for k, v in (environ or {}).items():
+        if v is None:
+            env.pop(k, None)
+        else:
+            env[k] = v
+    env["OMP_NUM_THREADS"] = str(job.threads)
     job.log_path.parent.mkdir(parents=True, exist_ok=True)
     ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)  # this process runs one job at a time
     t0 = time.monotonic()
@@ -290,8 +316,9 @@ def cli_options(a) -> dict:
     return o
 
 
-def _remote(job: Job, event_name: str) -> JobResult:
-    """What a Dask worker runs: the job, stopped when the study's Event is set."""
+def _remote(job: Job, event_name: str, environ: dict[str, str | None] | None = None) -> JobResult:
+    """What a Dask worker runs: the job, with the study's environment (``environ``), stopped when the study's
+    Event is set."""
     from distributed import Event  # noqa: PLC0415
 
     ev = Event(event_name)
@@ -305,7 +332,7 @@ def _remote(job: Job, event_name: str) -> JobResult:
                 last[1] = bool(ev.is_set())
         return last[1]
 
-    return execute(job, stop)
+    return execute(job, stop, environ)
 
 
 def run_jobs(jobs: list[Job], workers: int = 1, cluster: Literal["local", "slurm"] = "local",
@@ -349,6 +376,7 @@ def _run_dask(jobs: list[Job], todo: list[int], workers: int, cluster: str, opti
     from distributed import Client, Event, LocalCluster  # noqa: PLC0415
 
     threads = max(jobs[i].threads for i in todo)
+    environ = dask_worker_environ()  # before a LocalCluster's nannies set them in this process too
     # the worker processes are started with SIGINT ignored (inherited through exec): Ctrl-C at a terminal goes
     # to the whole foreground process group, and it is this process that stops the jobs, through the Event
     old = signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -367,7 +395,7 @@ def _run_dask(jobs: list[Job], todo: list[int], workers: int, cluster: str, opti
     try:
         with Client(cl) as client:
             ev = Event(event_name, client=client)
-            futs = {client.submit(_remote, jobs[i], event_name, key=f"job-{i}-{uuid.uuid4().hex[:8]}",
+            futs = {client.submit(_remote, jobs[i], event_name, environ, key=f"job-{i}-{uuid.uuid4().hex[:8]}",
                                   pure=False, retries=0): i for i in todo}
             pending = set(futs)
             stopping = None

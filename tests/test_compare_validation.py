@@ -66,13 +66,55 @@ def test_nappe_table_scores_the_settled_window_against_eqs_1_and_2(tmp_path):
     assert 0.04 < up < 0.06 and 0.04 < low < 0.06, rows
 
 
-def _row(name: str, Q=0.156, dx=0.04, head=0.557, core_s=100.0, mtime=0.0, **changes) -> "Row":
+def _row(name: str, Q=0.156, dx=0.04, head=0.557, core_s=100.0, mtime=0.0, level=0.2, tail=None,
+         **changes) -> "Row":
     from compare.validation import Row
     settings = {"preset": "improved", "cfl": 0.2, "P": 2.0, "start": "table (at rest)", "inflow": "", "threads": 1}
     settings.update(changes)
+    family = tuple(sorted((k, repr(v)) for k, v in {**settings, "level": level}.items()))  # as read_row
     return Row(name, "SPH", "", Q, settings["P"], "trim", dx, "-", settings["start"], "steady", head, 10.0, 10.0,
-               None, band(Q, settings["P"]), None, None, core_s, "-", "-", "-", settings=settings, rho_err=0.01,
-               mtime=mtime)
+               tail, band(Q, settings["P"]), None, None, core_s, "-", "-", "-", settings=settings, rho_err=0.01,
+               mtime=mtime, family=family, level=level)
+
+
+def test_convergence_sequences_take_one_run_per_resolution_and_give_the_observed_order():
+    """Yardstick: heads on h(dx) = 0.565 - 2 dx^1.5 at dx 0.04 / 0.03 / 0.02 give p = 1.5, h0 = 0.565 and
+    Celik et al.'s GCI of the finest, 1.25 |h2 - h1| / h1 / (r^p - 1); a run of another setting or start
+    level is another sequence; of two runs at one spacing the newer counts."""
+    from compare.validation import convergence_sequences, render
+    law = lambda dx: 0.565 - 2.0 * dx ** 1.5  # noqa: E731
+    rows = [_row("c04-old", dx=0.04, head=0.5, mtime=0.0), _row("c04", dx=0.04, head=law(0.04), mtime=5.0),
+            _row("c03", dx=0.03, head=law(0.03)), _row("c02", dx=0.02, head=law(0.02)),
+            _row("cfl03", dx=0.02, cfl=0.3, head=0.56),                      # alone in its family
+            _row("z-other", dx=0.03, level=0.55, head=0.56),                 # another start level
+            _row("z-other-02", dx=0.02, level=0.55, head=0.561),
+            _row("B1-04", Q=0.089, dx=0.04, head=0.38), _row("B1-02", Q=0.089, dx=0.02, head=0.3844),
+            _row("B1-03", Q=0.089, dx=0.03, head=0.3790)]                    # oscillatory: no order
+    seqs = {tuple(r.run for r in q.rows): q for q in convergence_sequences(rows)}
+    assert set(seqs) == {("c04", "c03", "c02"), ("z-other", "z-other-02"), ("B1-04", "B1-03", "B1-02")}
+    f = seqs[("c04", "c03", "c02")].fit
+    assert f["kind"] == "monotone" and f["p"] == pytest.approx(1.5, abs=0.01)
+    assert f["h0"] == pytest.approx(0.565, abs=2e-5)
+    gci = 1.25 * abs(law(0.03) - law(0.02)) / law(0.02) / (1.5 ** 1.5 - 1.0)
+    assert f["gci_fine"] == pytest.approx(gci, rel=0.02)
+    assert seqs[("z-other", "z-other-02")].fit is None  # two spacings: no order
+    osc = seqs[("B1-04", "B1-03", "B1-02")].fit
+    assert osc["kind"] == "oscillatory" and osc["p"] is None and osc["h0"] is None
+    page = render(rows).split("## Convergence in the resolution")[1]
+    assert "p = 1.50" in page and "oscillatory: no order" in page and "two resolutions: no order" in page
+
+
+def test_start_memory_groups_the_runs_that_differ_in_their_start_only():
+    from compare.validation import render, start_memory
+    rows = [_row("A2-z3.0", dx=0.02, head=0.5612), _row("A2-z3.35", dx=0.02, head=0.5590, level=0.55),
+            _row("A2-warm", dx=0.02, head=0.5552, level=None, start="warm (weir equations)", tail=0.5607),
+            _row("A2-warm-cfl", dx=0.02, head=0.55, level=None, start="warm (weir equations)", cfl=0.3),
+            _row("A2-z3.0-04", dx=0.04, head=0.557)]                        # alone at its spacing
+    groups = [[r.run for r in g] for g in start_memory(rows)]
+    assert groups == [["A2-z3.0", "A2-z3.35", "A2-warm"]]
+    line = next(ln for ln in render(rows).split("## Memory of the start")[1].splitlines() if "A2-z3.0," in ln)
+    spread = 100 * (0.5612 - 0.5552) / ((0.5612 + 0.5590 + 0.5552) / 3)
+    assert f"| {spread:.1f} % |" in line and "table at 0.2 m; table at 0.55 m; warm" in line
 
 
 def test_a_lever_is_one_setting_off_the_usual_and_pairs_with_the_base_nearest_in_time():

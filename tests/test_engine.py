@@ -44,6 +44,8 @@ FAKE = textwrap.dedent('''
         p.unlink()
     (a.o / "pid").write_text(str(os.getpid()))
     (a.o / "threads").write_text(os.environ.get("OMP_NUM_THREADS", "?"))
+    (a.o / "env.json").write_text(json.dumps({k: os.environ.get(k) for k in
+                                              ("MALLOC_TRIM_THRESHOLD_", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}))
     def stop(signum, frame):
         (a.o / "summary.json").write_text(json.dumps({"status": "interrupted", "signal": signum}))
         sys.exit(128 + signum)
@@ -99,6 +101,20 @@ def test_two_workers_give_the_sequential_results_and_a_finished_run_is_reused(fa
     assert {p: p.stat().st_mtime_ns for p in par.glob("*/out.txt")} == mtimes  # not rerun
     assert (par / "n100.log").read_text().startswith("$ ")  # the command's log beside its run directory
     assert (par / "n100" / "threads").read_text() == "1"  # OMP_NUM_THREADS = the job's threads
+
+
+def test_a_solver_run_by_a_dask_worker_gets_the_studys_environment(fake: Path, tmp_path: Path, monkeypatch):
+    """Dask's nanny sets MALLOC_TRIM_THRESHOLD_=65536 (and one BLAS thread) in its workers: a solver started
+    by a worker gets the study's own values instead (unset stays unset, a user's value is kept). The trim
+    threshold made interFoam at 1 cm cells spend more time in page faults than in its solver."""
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    monkeypatch.delenv("MKL_NUM_THREADS", raising=False)
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "3")
+    r = run_jobs(_jobs(fake, tmp_path / "par", ns=(100, 200)), workers=2)
+    assert [x.status for x in r] == ["done"] * 2, [x.message for x in r]
+    for n in (100, 200):
+        env = json.loads((tmp_path / "par" / f"n{n}" / "env.json").read_text())
+        assert env == {"MALLOC_TRIM_THRESHOLD_": None, "OPENBLAS_NUM_THREADS": "3", "MKL_NUM_THREADS": None}
 
 
 def test_a_failed_job_is_reported_and_the_others_run(fake: Path, tmp_path: Path):

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from compare.analysis import analyse
+from compare.convergence import fit_order
 from compare.readers import read_run
 from compare.scores import profile_distance, score_run
 from weirlab.readers import foam_log_steps, read_probes, read_summary
@@ -93,26 +94,6 @@ class Point:
 
 
 # ------------------------------------------------------------------------------------------ small maths
-def fit_order(res: list[float], head: list[float]) -> dict | None:
-    """Fit h(res) = h0 + C res^p (least squares over p in [0.25, 6], h0 and C linear at each p) to three or
-    more (resolution [m], head [m]) pairs. Returns {'p', 'h0', 'C', 'rms', 'n', 'at_bound'} or None."""
-    r = np.asarray(res, dtype=float)
-    h = np.asarray(head, dtype=float)
-    ok = np.isfinite(r) & np.isfinite(h) & (r > 0)
-    r, h = r[ok], h[ok]
-    if r.size < 3 or np.unique(r).size < 3:
-        return None
-    best = None
-    for p in np.linspace(0.25, 6.0, 2301):
-        A = np.column_stack([np.ones_like(r), r ** p])
-        coef, *_ = np.linalg.lstsq(A, h, rcond=None)
-        rms = float(np.sqrt(np.mean((A @ coef - h) ** 2)))
-        if best is None or rms < best[0] - 1e-15:
-            best = (rms, float(p), float(coef[0]), float(coef[1]))
-    rms, p, h0, C = best
-    return {"p": p, "h0": h0, "C": C, "rms": rms, "n": int(r.size), "at_bound": p <= 0.25 + 1e-9 or p >= 6.0 - 1e-9}
-
-
 def loglog_slope(x: list[float], y: list[float]) -> float | None:
     """Least-squares slope of log|y| against log x (None with fewer than two usable points)."""
     xa, ya = np.asarray(x, dtype=float), np.abs(np.asarray(y, dtype=float))
@@ -363,7 +344,7 @@ def apply_fits(points: list[Point]) -> dict[str, dict]:
                  "slope_err_vs_dx": loglog_slope([p.resolution for p in meas], [p.err_measured for p in meas]),
                  "slope_err_vs_cost": loglog_slope([p.core_s for p in meas], [p.err_measured for p in meas])}
         fits[series] = entry
-        if not f or f["at_bound"] or not (0.3 <= f["p"] <= 5.0):
+        if not f or f["p"] is None or f["at_bound"] or not (0.3 <= f["p"] <= 5.0):
             continue
         Q = _series_Q(points)
         hm = measured_head(Q) if Q else None

@@ -10,6 +10,7 @@ import math
 from dataclasses import asdict
 from pathlib import Path
 
+from compare.convergence import describe
 from weirlab.reference import CASES, WEIR_EQUATIONS, WEIR_HEIGHT, measured_head
 
 from weirlab.rundir import staged_dir
@@ -151,7 +152,9 @@ def _fits_text(fits: dict) -> list[str]:
     lines = []
     for s, e in fits.items():
         f = e["fit"]
-        if f:
+        if f and f["p"] is None:
+            lines.append(f"{s}: {f['n']} measured runs, {describe(f)}")
+        elif f:
             lines.append(f"{s}: head(res) = {f['h0']:.4f} m + {f['C']:.3g} res^{f['p']:.2f} over {f['n']} measured "
                          f"runs (fit RMS {1000 * f['rms']:.1f} mm)" + (" - p at the search bound: not in the "
                                                                        "asymptotic range" if f["at_bound"] else ""))
