@@ -370,11 +370,47 @@ def pair_rows(points: list[Point]) -> list[list[str]]:
     return out
 
 
+AGREE = 0.01  # [-] the page's yardstick: a head within 1 % of its band, the two solvers within 1 % of each other
+
+
+def summary_lines(points: list[Point]) -> list[str]:
+    """The curve in three sentences: for each solver the largest distance of a head from its band (and whether
+    every discharge has a head within AGREE of it), and the largest SPH-VOF difference."""
+    Qs = sorted({p.Q for p in points})
+    out = []
+    for solver in ("sph", "vof"):
+        mine = [p for p in points if p.solver == solver]
+        if not mine:
+            continue
+        got = [p for p in mine if p.head and p.vs_band is not None]
+        if not got:
+            out.append(f"{solver.upper()}: no settled head.")
+            continue
+        worst = max(got, key=lambda p: abs(p.vs_band))
+        every = len(got) == len(Qs) and all(abs(p.vs_band) <= AGREE for p in got)
+        out.append(f"{solver.upper()}: settled heads at {len(got)} of {len(Qs)} discharges; the largest distance from "
+                   f"the band at its P is {_pct(worst.vs_band)} at {worst.Q * 1000:g} l/s: every discharge within "
+                   f"{100 * AGREE:g} % of its band: {'yes' if every else 'no'}.")
+    pr = []
+    for Q in Qs:
+        s = next((p for p in points if p.Q == Q and p.solver == "sph" and p.head), None)
+        v = next((p for p in points if p.Q == Q and p.solver == "vof" and p.head), None)
+        if s and v:
+            pr.append((Q, (s.head - v.head) / v.head))
+    if pr:
+        Q, d = max(pr, key=lambda t: abs(t[1]))
+        every = len(pr) == len(Qs) and all(abs(x) <= AGREE for _, x in pr)
+        out.append(f"SPH against VOF at {len(pr)} of {len(Qs)} discharges: the largest difference is {_pct(d)} at "
+                   f"{Q * 1000:g} l/s: every discharge within {100 * AGREE:g} %: {'yes' if every else 'no'}.")
+    return out
+
+
 def render_md(points: list[Point], Ps: list[float], meta: dict) -> str:
     lines = ["# Rating curve", "", INTRO, "", f"Runs: SPH dx = {meta['dx']:g} m ({meta['domain']} domain, {meta.get('start', 'table')} start), VOF "
              f"cell = {meta['cell']:g} m; commit {meta['commit']}; written {meta['date']} by "
              "`python -m studies.rating` (`make rating`).", "", "![rating curve](rating.png)", "",
-             "![discharge coefficient](cd.png)", "", "## Every run", "",
+             "![discharge coefficient](cd.png)", "", "## Summary", "", *[f"- {x}" for x in summary_lines(points)],
+             "", "## Every run", "",
              "| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(r) + " |" for r in rows(points)]
     pr = pair_rows(points)
@@ -412,6 +448,7 @@ commit {html.escape(meta['commit'])}; written {html.escape(meta['date'])} by <co
 (<code>make rating</code>). <a href="../default/index.html">The report</a>.</p>
 <img src="data:image/png;base64,{img['rating.png']}" alt="rating curve">
 <img src="data:image/png;base64,{img['cd.png']}" alt="discharge coefficient">
+<h2>Summary</h2><ul>{"".join(f"<li>{html.escape(x)}</li>" for x in summary_lines(points))}</ul>
 <h2>Every run</h2>{_table_html(HEADER, rows(points))}
 {f'<h2>SPH against VOF</h2>{_table_html(PAIR_HEADER, pairs)}' if pairs else ''}
 <h2>The weir equations' heads</h2>{_table_html(eh, equation_rows(sorted({p.Q for p in points}), Ps))}

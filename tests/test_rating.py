@@ -129,8 +129,11 @@ def test_the_page_has_every_number(runs, tmp_path, capsys):
     pair = next(line for line in md.split("## SPH against VOF")[1].splitlines() if line.startswith("| 156 |"))
     d = (REHBOCK.head(0.156, 2.0) - REHBOCK.head(0.156, 2.8)) / REHBOCK.head(0.156, 2.8)
     assert f"{100 * d:+.1f} %" in pair.split("|")[4], pair
+    summary = md.split("## Summary")[1].split("## Every run")[0]
+    assert "SPH: settled heads at 2 of 2 discharges" in summary and summary.count("of its band: yes") == 2
+    assert "SPH against VOF at 2 of 2 discharges" in summary and "within 1 %: yes" in summary
     html = (out / "index.html").read_text()
-    assert "SPH against VOF" in html
+    assert "SPH against VOF" in html and "<h2>Summary</h2>" in html
     assert html.count("data:image/png;base64,") == 2
     # a second page replaces the first; a directory of other files is refused
     assert rating.main(["--Q", "0.156", "--runs", str(runs), "--new-runs", str(tmp_path / "none"), "-o", str(out)]) == 0
