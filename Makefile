@@ -13,10 +13,14 @@ T_END    ?=           # simulated time [s]; empty: the scene's default
 RUN      ?=           # run directory; empty: runs/<solver>/<case>-<resolution>
 OUT      ?= reports/default   # report directory
 JOBS     ?= 1         # make rating, make sweep, make weir-runs: runs at a time (Dask workers, studies/engine.py)
+BASELINE ?=           # make bench: another build of the SPH core to time beside this one (an older commit's build/sph)
 
 PY      := .venv/bin/python
 CC      ?= gcc
-CFLAGS  ?= -std=c99 -O3 -march=native -Wall -Wextra -pedantic -fopenmp
+# -fno-trapping-math: GCC may then if-convert the kernels' "q < 2 ?" selects, and the pair loops' omp simd
+# loops vectorise (with trapping math it sinks the terms into the branch and leaves them scalar); the core
+# never reads the floating-point exception flags (non-finite states are checked explicitly)
+CFLAGS  ?= -std=c99 -O3 -march=native -fno-trapping-math -Wall -Wextra -pedantic -fopenmp
 LDLIBS  := -lcjson -lm
 SPH_SRC := $(filter-out sph/main.c,$(wildcard sph/*.c))
 SPH_HDR := $(wildcard sph/*.h) sph/schemes.def
@@ -62,11 +66,11 @@ build/gen/schemes_combos.h: sph/schemes.def sph/schemes_combos.awk
 	@mkdir -p build/gen
 	awk -f sph/schemes_combos.awk sph/schemes.def > $@.tmp && mv $@.tmp $@
 
-build/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) $(GEN_HDR) | .venv/.installed
+build/sph: sph/main.c $(SPH_SRC) $(SPH_HDR) $(GEN_HDR) Makefile | .venv/.installed
 	@mkdir -p build
 	$(CC) $(CFLAGS) $(GEN_INC) -o $@ sph/main.c $(SPH_SRC) $(LDLIBS)
 
-build/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) $(GEN_HDR) | .venv/.installed
+build/test_%: tests/c/test_%.c $(SPH_SRC) $(SPH_HDR) $(GEN_HDR) Makefile | .venv/.installed
 	@mkdir -p build
 	$(CC) $(CFLAGS) $(GEN_INC) -o $@ $< $(SPH_SRC) $(LDLIBS)
 
@@ -134,8 +138,8 @@ validation: .venv/.installed  ## docs/validation.md: every head of the runs in r
 rating: build/sph .venv/.installed  ## the rating curve (56-200 l/s, SPH + VOF, runs reused when found) and its page in reports/rating/ (JOBS=N at a time)
 	$(PY) -m studies.rating --jobs $(JOBS) --dx $(DX) --domain $(DOMAIN) --cell $(CELL) $(if $(strip $(START)),--start $(START))
 
-bench: build/sph  ## SPH throughput (particle-steps/s per thread count, 2-thread speed-up); not a test
-	$(PY) -m sph bench
+bench: build/sph  ## SPH throughput (particle-steps/s per thread count, 2-thread speed-up; BASELINE=core: against it); not a test
+	$(PY) -m sph bench $(if $(strip $(BASELINE)),--baseline $(BASELINE))
 
 clean:  ## remove build products (build/, runs/, reports/); keeps .venv
 	rm -rf build runs reports

@@ -101,6 +101,9 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--threads", type=_threads, nargs="+", default=[1, 2])
     b.add_argument("--schemes", nargs="+", default=None, metavar="NAME",
                    help="schemes to compare (default: all of " + ", ".join(BENCH_SCHEMES) + ")")
+    b.add_argument("--baseline", type=Path, metavar="CORE",
+                   help="another build of the core (e.g. an older commit's build/sph): each run is made with it "
+                        "too, just before this core's, and the speed of this core against it is printed")
 
     k = sub.add_parser("scene", help="the scene schema", description="Document the scene file keys.")
     k.add_argument("--help-keys", action="store_true", help="print every key: type, unit, default, allowed, doc")
@@ -315,13 +318,14 @@ def run_core(cmd: list[str], silent: bool = False, grace_s: float = 60.0) -> tup
 
 def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: list[str] | None = None,
             scene_path: Path | str = "<scene>", silent: bool = False, force: bool = False,
-            resume: bool = False) -> int:
+            resume: bool = False, core: Path | None = None) -> int:
     """Create RUN (fresh, or replacing an earlier SPH run with ``force``), write scene.json and run the core
-    in it; with ``resume`` continue the run in RUN instead. Returns the core's exit status (128 + the signal
-    number when interrupted). A directory this call created is removed again only when the core refused
-    the scene before writing anything else."""
-    if not CORE.is_file():
-        raise SceneError(scene_path, "-", "the SPH core is not built: run make build/sph", str(CORE))
+    (``core``, default CORE) in it; with ``resume`` continue the run in RUN instead. Returns the core's exit
+    status (128 + the signal number when interrupted). A directory this call created is removed again only
+    when the core refused the scene before writing anything else."""
+    core = core or CORE
+    if not core.is_file():
+        raise SceneError(scene_path, "-", "the SPH core is not built: run make build/sph", str(core))
     _scene.check_limits(res, scene_path, threads)  # the memory per particle grows with the threads
     if len(os.fsencode(str(run / "scene.json"))) > MAX_SCENE_PATH:
         raise RunDirError(f"{run}: -o: the path is longer than the core accepts ({MAX_SCENE_PATH} bytes with "
@@ -339,7 +343,7 @@ def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: 
             if did == "created" and not any(p for p in run.iterdir()):
                 run.rmdir()  # the directory this call made
             raise
-    cmd = [str(CORE), str(run / "scene.json"), "--threads", str(threads)] + (["--quiet"] if quiet else [])
+    cmd = [str(core), str(run / "scene.json"), "--threads", str(threads)] + (["--quiet"] if quiet else [])
     if resume:  # the scene.json of the run is kept; whether to stop at the steady rule is the command line's
         cmd += ["--resume", "--until-steady" if res.get("run", {}).get("until_steady") else "--past-steady"]
     cmd += extra or []
@@ -560,9 +564,10 @@ BENCH_SCHEMES: dict[str, list[str]] = {
 EVALS_PER_STEP = {"rk2": 2, "symplectic": 1}  # force evaluations per time step (sph/integrator.c)
 
 
-def _bench_one(scene: Path, ov: list[str], run: Path, th: int, steps: int) -> dict | None:
+def _bench_one(scene: Path, ov: list[str], run: Path, th: int, steps: int, core: Path | None = None) -> dict | None:
     res, _ = prepare(scene, None, ov)
-    rc = execute(res, run, th, quiet=True, extra=["--max-steps", str(steps)], scene_path=scene, silent=True)
+    rc = execute(res, run, th, quiet=True, extra=["--max-steps", str(steps)], scene_path=scene, silent=True,
+                 core=core)
     summ = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
     if rc != 0 and not summ:
         return None
@@ -582,6 +587,10 @@ def _bench(a: argparse.Namespace) -> int:
     (particle-steps x evaluations per step) and simulated seconds per wall second, at each thread count, all
     in one invocation so that the ratios between schemes are measured on the same machine state."""
     schemes = a.schemes or list(BENCH_SCHEMES)
+    if a.baseline is not None and not a.baseline.is_file():
+        print(f"sph bench: --baseline: {a.baseline}: no such core (build one with make build/sph)", file=sys.stderr)
+        return 2
+    cores = [("baseline", a.baseline.resolve()), ("this", CORE)] if a.baseline else [("this", CORE)]
     for sc in schemes:
         if sc not in BENCH_SCHEMES:
             print(f"sph bench: --schemes: unknown scheme {sc!r}; known: {', '.join(BENCH_SCHEMES)}", file=sys.stderr)
@@ -594,13 +603,19 @@ def _bench(a: argparse.Namespace) -> int:
         for what, scene, dx, ov in jobs:
             for sc in schemes:
                 for th in a.threads:
-                    run = Path(tmp) / f"{what.replace(' ', '_')}-dx{_fmt(dx)}-{sc}-t{th}"
-                    steps = a.steps if scene == BENCH_SCENE else a.weir_steps
-                    r = _bench_one(scene, ov + BENCH_SCHEMES[sc], run, th, steps)
-                    if r is None:
-                        print(f"sph bench: the core failed: {what} dx = {dx}, {sc}, {th} threads", file=sys.stderr)
-                        return 1
-                    rows.append({"what": what, "dx": dx, "scheme_name": sc, "threads": th, **r})
+                    for cname, core in cores:  # the baseline just before this core: the same machine state
+                        run = Path(tmp) / f"{what.replace(' ', '_')}-dx{_fmt(dx)}-{sc}-t{th}-{cname}"
+                        steps = a.steps if scene == BENCH_SCENE else a.weir_steps
+                        r = _bench_one(scene, ov + BENCH_SCHEMES[sc], run, th, steps, core)
+                        if r is None:
+                            print(f"sph bench: the core failed: {what} dx = {dx}, {sc}, {th} threads ({core})",
+                                  file=sys.stderr)
+                            return 1
+                        rows.append({"what": what, "dx": dx, "scheme_name": sc, "threads": th, "core": cname, **r})
+    if a.baseline:
+        print(f"baseline core: {a.baseline.resolve()}; this core: {CORE}")
+    base_rows = [r for r in rows if r["core"] == "baseline"]
+    rows = [r for r in rows if r["core"] == "this"]
     print(f"SPH bench: dam break (tank 4 m x 3 m, column 1 m x 2 m, {a.steps} steps)"
           + (f" and the weir (A2, trimmed, {a.weir_steps} steps)" if a.weir_dx else ""))
     for sc in schemes:
@@ -629,6 +644,11 @@ def _bench(a: argparse.Namespace) -> int:
                            == (what, dx, "improved-symplectic", th))
                 print(f"weir scheme {what} dx = {dx:g} m, {th} thread(s): symplectic vs rk2: particle-steps/s "
                       f"{new['pss'] / old['pss']:.2f}x, simulated s per wall s {new['sim_per_wall'] / old['sim_per_wall']:.2f}x")
+    for b in base_rows:
+        cur = next(r for r in rows if (r["what"], r["dx"], r["scheme_name"], r["threads"])
+                   == (b["what"], b["dx"], b["scheme_name"], b["threads"]))
+        print(f"this core vs baseline, {b['what']} dx = {b['dx']:g} m, {b['scheme_name']}, {b['threads']} thread(s): "
+              f"particle-steps/s {cur['pss']:.3e} vs {b['pss']:.3e}: {cur['pss'] / b['pss']:.2f}x")
     return 0
 
 

@@ -78,12 +78,14 @@ static void make_ctx(Sim *s, PairCtx *k)
     k->X = P->x, k->Y = P->y, k->VX = P->vx, k->VY = P->vy, k->RHO = P->rho, k->PR2 = P->pr2, k->C = P->c;
     k->MS = P->msph, k->REP = P->rep, k->IRHO = P->irho;
     k->cell = P->cell;
+    k->pad = P->n; /* the first padding particle (particles_pad): beyond every support */
     k->CELLD = P->celld;
     k->cl = &s->cl;
     k->inv = 1.0 / s->cl.size;
 }
 
 #define FL_CHUNK 256 /* candidates compacted at a time in the symmetric loop (forces_pairs.h) */
+#define FL_SIMD 4    /* its vector length in doubles (AVX2); the pair list is padded to a multiple of it */
 
 /* one symmetric and one gather loop per kernel x viscosity x boundary x density of schemes.def: the Makefile
  * writes the combinations to build/gen/schemes_combos.h, each a block that defines FL_K, FL_V, FL_B, FL_D

@@ -6,11 +6,14 @@
  * The pair terms go to i and, with the opposite sign where antisymmetric, to j. Each thread accumulates
  * into its own arrays (no races, no atomics), summed at the end: for 2 cores that costs far less than the
  * factor 2 of computing every pair twice in a gather loop.
- * Each range is taken in chunks of FL_CHUNK candidates: a scalar, branch-free pass keeps the indices of those
- * within 2h (about 35 % of the 3 x 3 cells of side 2h: 12.6 h^2 of 36 h^2), then the vectorised pass (omp
- * simd, gathers) computes the pair terms only for them, i's share summed in registers and j's stored per
- * pair, and a last scalar pass adds j's shares (the j of a chunk are distinct). The terms are those of a loop
- * over every candidate, where a pair outside the support contributes exactly 0. */
+ * A scalar, branch-free pass over both ranges keeps the indices of the candidates within 2h (about 35 % of
+ * the 3 x 3 cells of side 2h: 12.6 h^2 of 36 h^2; about 10 pairs per particle in 2D), in one list of up to
+ * FL_CHUNK. The list is padded to a multiple of FL_SIMD with the padding particle (particles_pad: far
+ * beyond every support, so each of its terms is exactly 0), and the vectorised pass (omp simd, gathers)
+ * computes the pair terms for it with no scalar remainder loop: with two lists of about 5 pairs each, the
+ * remainder loops took most of the time. i's share is summed in registers and j's stored per pair; a last
+ * scalar pass adds j's shares (the j of a list are distinct; the padding is skipped). The terms are those of
+ * a loop over every candidate, where a pair outside the support contributes exactly 0. */
 static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, double *restrict TAY,
                      double *restrict TDR, double *restrict TMU)
 {
@@ -26,59 +29,70 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
     const double Vi = mi * IRHO[i];
     const int c = kc.cell[i]; /* the cell of the last build, so every pair is met exactly once */
     double axi = 0.0, ayi = 0.0, dri = 0.0, mui = 0.0;
-    int L[FL_CHUNK];                                  /* the neighbours within 2h of one chunk */
+    int L[FL_CHUNK];                                  /* the neighbours within 2h, padded */
     double JX[FL_CHUNK], JY[FL_CHUNK], JD[FL_CHUNK], JM[FL_CHUNK]; /* their shares, scattered after */
-    for (int part = 0; part < 2; part++) {
-        const int jb = part == 0 ? i + 1 : cl->start[c + nx - 1];
-        const int je = part == 0 ? cl->start[c + 2] : cl->start[c + nx + 2];
-        for (int j0 = jb; j0 < je; j0 += FL_CHUNK) {
-            const int j1 = je - j0 < FL_CHUNK ? je : j0 + FL_CHUNK;
-            int m = 0;
-            for (int j = j0; j < j1; j++) { /* compaction, branch-free: only pairs inside the support */
+    const int ranges[2][2] = {{i + 1, cl->start[c + 2]}, {cl->start[c + nx - 1], cl->start[c + nx + 2]}};
+    int part = 0, j0 = ranges[0][0];
+    for (;;) {
+        int m = 0;
+        while (part < 2) { /* compaction, branch-free: only pairs inside the support */
+            const int je = ranges[part][1];
+            if (j0 >= je) {
+                if (++part < 2) j0 = ranges[part][0];
+                continue;
+            }
+            const int room = FL_CHUNK - FL_SIMD - m; /* room for the padding stays */
+            if (room <= 0) break;
+            const int j1 = je - j0 < room ? je : j0 + room;
+            for (int j = j0; j < j1; j++) {
                 const double dx = xi - X[j], dy = yi - Y[j];
                 L[m] = j;
                 m += dx * dx + dy * dy < h2x4;
             }
-#pragma omp simd simdlen(4) reduction(+ : axi, ayi, dri) reduction(max : mui)
-            for (int t = 0; t < m; t++) {
-                const int j = L[t];
-                const double dx = xi - X[j], dy = yi - Y[j];
-                const double r2 = dx * dx + dy * dy;
-                const double r2s = r2 > 0.0 ? r2 : r02;      /* guard coincident particles (terms are 0) */
-                const double rinv = inv_sqrt(r2s);           /* 1/r; gives 1/q and 1/r^2 too */
-                const double q = r2 * rinv * invh;
-                const double F = FL_KERN(F3)(q, h, h * rinv); /* grad_i W_ij = F r_ij = -grad_j W_ji */
-                const double dvx = vxi - VX[j], dvy = vyi - VY[j];
-                const double vr = dvx * dx + dvy * dy;       /* v_ij . r_ij = v_ji . r_ji */
-                const double ieta = 1.0 / (r2 + eta2);
-                const double mu = FL_VISC(mu)(&kc, vr, r2, ieta);              /* Eq. 14 */
-                const double irs = 1.0 / (rhoi + RHO[j]);    /* 1 / (2 rho_ij) */
-                const double Pi = FL_VISC(Pi)(&kc, mu, ci, C[j], irs);         /* Eq. 13 */
-                const double mj = MS[j];
-                const double pij = momentum_pair(pr2i, PR2[j], Pi, F);        /* Eq. 10, symmetric in i, j */
-                const double kr = FL_BOUND(force)(&kc, rinv * rinv, r2);      /* wall force, e.g. Monaghan (1994) */
-                const double fi = -mj * pij + REP[j] * kr;   /* a_i += fi r_ij */
-                const double fj = mi * pij - repi * kr;      /* a_j += fj r_ij */
-                double lvx = 0.0, lvy = 0.0;
-                FL_VISC(vel)(&kc, F, r2, ieta, irs, dvx, dvy, &lvx, &lvy);    /* e.g. Lo & Shao (2002) */
-                axi += fi * dx + mj * lvx;
-                ayi += fi * dy + mj * lvy;
-                JX[t] = fj * dx - mi * lvx;
-                JY[t] = fj * dy - mi * lvy;
-                double di, dj;
-                FL_DENS(pair)(&kc, F, vr, mi, mj, rhoi, RHO[j], IRHO[j], Vi, dy, r2, ieta, &di, &dj); /* Eq. 9 [+ delta] */
-                dri += di;
-                JD[t] = dj;
-                const double am = mu < 0.0 ? -mu : mu;
-                mui = am > mui ? am : mui;
-                JM[t] = am;
-            }
-            for (int t = 0; t < m; t++) { /* the j shares (distinct j: no conflicts) */
-                const int j = L[t];
-                TAX[j] += JX[t], TAY[j] += JY[t], TDR[j] += JD[t];
-                TMU[j] = JM[t] > TMU[j] ? JM[t] : TMU[j];
-            }
+            j0 = j1;
         }
+        const int mp = (m + FL_SIMD - 1) / FL_SIMD * FL_SIMD;
+        for (int t = m; t < mp; t++) L[t] = kc.pad; /* its terms are exactly 0 */
+#pragma omp simd simdlen(FL_SIMD) reduction(+ : axi, ayi, dri) reduction(max : mui)
+        for (int t = 0; t < mp; t++) {
+            const int j = L[t];
+            const double dx = xi - X[j], dy = yi - Y[j];
+            const double r2 = dx * dx + dy * dy;
+            const double r2s = r2 > 0.0 ? r2 : r02;      /* guard coincident particles (terms are 0) */
+            const double rinv = inv_sqrt(r2s);           /* 1/r; gives 1/q and 1/r^2 too */
+            const double q = r2 * rinv * invh;
+            const double F = FL_KERN(F3)(q, h, h * rinv); /* grad_i W_ij = F r_ij = -grad_j W_ji */
+            const double dvx = vxi - VX[j], dvy = vyi - VY[j];
+            const double vr = dvx * dx + dvy * dy;       /* v_ij . r_ij = v_ji . r_ji */
+            const double ieta = 1.0 / (r2 + eta2);
+            const double mu = FL_VISC(mu)(&kc, vr, r2, ieta);              /* Eq. 14 */
+            const double irs = 1.0 / (rhoi + RHO[j]);    /* 1 / (2 rho_ij) */
+            const double Pi = FL_VISC(Pi)(&kc, mu, ci, C[j], irs);         /* Eq. 13 */
+            const double mj = MS[j];
+            const double pij = momentum_pair(pr2i, PR2[j], Pi, F);        /* Eq. 10, symmetric in i, j */
+            const double kr = FL_BOUND(force)(&kc, rinv * rinv, r2);      /* wall force, e.g. Monaghan (1994) */
+            const double fi = -mj * pij + REP[j] * kr;   /* a_i += fi r_ij */
+            const double fj = mi * pij - repi * kr;      /* a_j += fj r_ij */
+            double lvx = 0.0, lvy = 0.0;
+            FL_VISC(vel)(&kc, F, r2, ieta, irs, dvx, dvy, &lvx, &lvy);    /* e.g. Lo & Shao (2002) */
+            axi += fi * dx + mj * lvx;
+            ayi += fi * dy + mj * lvy;
+            JX[t] = fj * dx - mi * lvx;
+            JY[t] = fj * dy - mi * lvy;
+            double di, dj;
+            FL_DENS(pair)(&kc, F, vr, mi, mj, rhoi, RHO[j], IRHO[j], Vi, dy, r2, ieta, &di, &dj); /* Eq. 9 [+ delta] */
+            dri += di;
+            JD[t] = dj;
+            const double am = mu < 0.0 ? -mu : mu;
+            mui = am > mui ? am : mui;
+            JM[t] = am;
+        }
+        for (int t = 0; t < m; t++) { /* the j shares (distinct j: no conflicts; not the padding) */
+            const int j = L[t];
+            TAX[j] += JX[t], TAY[j] += JY[t], TDR[j] += JD[t];
+            TMU[j] = JM[t] > TMU[j] ? JM[t] : TMU[j];
+        }
+        if (part == 2) break;
     }
     TAX[i] += axi, TAY[i] += ayi, TDR[i] += dri;
     TMU[i] = mui > TMU[i] ? mui : TMU[i];

@@ -262,6 +262,7 @@ struct PairCtx {
     const double *X, *Y, *VX, *VY, *RHO, *PR2, *C, *MS, *REP, *IRHO, *CELLD;
     const int *cell;
     const CellList *cl;
+    int pad; /* a padding particle (index n, particles_pad): pads the symmetric loop's pair lists */
 };
 
 /* integrator.c */
