@@ -29,7 +29,9 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
     const double Vi = mi * IRHO[i];
     const int c = kc.cell[i]; /* the cell of the last build, so every pair is met exactly once */
     double axi = 0.0, ayi = 0.0, dri = 0.0, mui = 0.0;
-    int L[FL_CHUNK];                                  /* the neighbours within 2h, padded */
+    long L[FL_CHUNK]; /* the neighbours within 2h, padded; 64-bit so that the gathers' index vectors are as
+                       * wide as the doubles: GCC then runs the 4 lanes in 32-byte vectors (with int indices,
+                       * in pairs of 16-byte ones) */
     double JX[FL_CHUNK], JY[FL_CHUNK], JD[FL_CHUNK], JM[FL_CHUNK]; /* their shares, scattered after */
     const int ranges[2][2] = {{i + 1, cl->start[c + 2]}, {cl->start[c + nx - 1], cl->start[c + nx + 2]}};
     int part = 0, j0 = ranges[0][0];
@@ -55,7 +57,7 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
         for (int t = m; t < mp; t++) L[t] = kc.pad; /* its terms are exactly 0 */
 #pragma omp simd simdlen(FL_SIMD) reduction(+ : axi, ayi, dri) reduction(max : mui)
         for (int t = 0; t < mp; t++) {
-            const int j = L[t];
+            const long j = L[t];
             const double dx = xi - X[j], dy = yi - Y[j];
             const double r2 = dx * dx + dy * dy;
             const double r2s = r2 > 0.0 ? r2 : r02;      /* guard coincident particles (terms are 0) */
@@ -88,7 +90,7 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
             JM[t] = am;
         }
         for (int t = 0; t < m; t++) { /* the j shares (distinct j: no conflicts; not the padding) */
-            const int j = L[t];
+            const long j = L[t];
             TAX[j] += JX[t], TAY[j] += JY[t], TDR[j] += JD[t];
             TMU[j] = JM[t] > TMU[j] ? JM[t] : TMU[j];
         }

@@ -5,8 +5,9 @@ only where GCC can if-convert the kernels' ``q < 2 ?`` selects; with trapping ma
 the kernel terms into the branch and leaves the whole loop scalar, silently, and a weir run then takes about
 1.3x longer. The Makefile's -fno-trapping-math allows it. This test reads the built binary: every
 instantiation of the symmetric loop (sympair_<kernel>_<viscosity>_<boundary>_<density>) must hold packed
-double-precision multiplies (x86-64: mulpd / vmulpd / vfmadd...pd). Skipped where objdump is missing or the
-machine is not x86-64.
+double-precision multiplies (x86-64: mulpd / vmulpd / vfmadd...pd), on a machine with AVX2 in 32-byte
+registers (with 32-bit neighbour indices GCC ran the 4 lanes as pairs of 16-byte vectors). Skipped where
+objdump is missing or the machine is not x86-64.
 """
 from __future__ import annotations
 
@@ -30,6 +31,11 @@ def test_every_symmetric_pair_loop_is_vectorised():
     subprocess.run(["make", "-s", "-C", str(ROOT), "build/sph"], check=True, capture_output=True)
     asm = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(SPH)], check=True, capture_output=True,
                          text=True).stdout
+    # with AVX2 (-march=native) the 4 lanes must run in 32-byte registers, not as pairs of 16-byte ones
+    try:
+        avx2 = " avx2" in Path("/proc/cpuinfo").read_text()
+    except OSError:
+        avx2 = False
     counts: dict[str, int] = {}
     fn = None
     for line in asm.splitlines():
@@ -39,7 +45,7 @@ def test_every_symmetric_pair_loop_is_vectorised():
             if fn.startswith("sympair_"):
                 counts[fn] = 0
             continue
-        if fn in counts and PACKED.search(line):
+        if fn in counts and PACKED.search(line) and (not avx2 or "%ymm" in line):
             counts[fn] += 1
     assert len(counts) >= 24, sorted(counts)  # every kernel x viscosity x boundary x density of schemes.def
     scalar = {f: n for f, n in counts.items() if n < MIN_PACKED}
