@@ -575,11 +575,16 @@ def _bench_one(scene: Path, ov: list[str], run: Path, th: int, steps: int, core:
     wall = summ.get("wall_time_s") or 0.0
     ps = summ.get("particle_steps") or 0.0
     ev = EVALS_PER_STEP[n["integrator"]]
+    cpu = summ.get("cpu_time_s") or 0.0
     return {"fluid": summ.get("particles", {}).get("fluid_initial"), "steps": summ.get("steps"), "wall": wall,
-            "pss": ps / wall if wall else None, "fes": ev * ps / wall if wall else None,
+            "pss": ps / wall if wall else None, "pscpu": ps / cpu if cpu else None, "fes": ev * ps / wall if wall else None,
             "sim_per_wall": summ.get("t", 0.0) / wall if wall else None, "integrator": n["integrator"],
             "scheme": (f"kernel {n['kernel']}, viscosity {n['viscosity']}, boundary {n['boundary']}, density "
                        f"{n['density']}, integrator {n['integrator']}, h/dx {n['h_over_dx']}, CFL {n['cfl']}")}
+
+
+def _e(v: float | None) -> str:
+    return "-" if v is None else f"{v:.3e}"
 
 
 def _bench(a: argparse.Namespace) -> int:
@@ -622,11 +627,12 @@ def _bench(a: argparse.Namespace) -> int:
         ex = next(r for r in rows if r["scheme_name"] == sc)
         print(f"  {sc}: {ex['scheme']}")
     hdr = (f"{'case':<13} {'dx [m]':>7} {'scheme':<20} {'threads':>7} {'fluid':>7} {'steps':>6} {'wall [s]':>8} "
-           f"{'particle-steps/s':>16} {'force-evals/s':>13} {'sim s/wall s':>12}")
+           f"{'particle-steps/s':>16} {'per CPU s':>10} {'force-evals/s':>13} {'sim s/wall s':>12}")
     print(hdr)
     for r in rows:
         print(f"{r['what']:<13} {r['dx']:>7g} {r['scheme_name']:<20} {r['threads']:>7d} {r['fluid']!s:>7} "
-              f"{r['steps']!s:>6} {r['wall']:>8.2f} {r['pss']:>16.3e} {r['fes']:>13.3e} {r['sim_per_wall']:>12.3e}")
+              f"{r['steps']!s:>6} {r['wall']:>8.2f} {r['pss']:>16.3e} {_e(r['pscpu']):>10} {r['fes']:>13.3e} "
+              f"{r['sim_per_wall']:>12.3e}")
     t1 = min(a.threads)
     for what, _, dx, _ in jobs:
         for sc in schemes:
@@ -647,8 +653,10 @@ def _bench(a: argparse.Namespace) -> int:
     for b in base_rows:
         cur = next(r for r in rows if (r["what"], r["dx"], r["scheme_name"], r["threads"])
                    == (b["what"], b["dx"], b["scheme_name"], b["threads"]))
+        per_cpu = (f"; per CPU second {cur['pscpu']:.3e} vs {b['pscpu']:.3e}: {cur['pscpu'] / b['pscpu']:.2f}x"
+                   if cur["pscpu"] and b["pscpu"] else "")
         print(f"this core vs baseline, {b['what']} dx = {b['dx']:g} m, {b['scheme_name']}, {b['threads']} thread(s): "
-              f"particle-steps/s {cur['pss']:.3e} vs {b['pss']:.3e}: {cur['pss'] / b['pss']:.2f}x")
+              f"particle-steps/s {cur['pss']:.3e} vs {b['pss']:.3e}: {cur['pss'] / b['pss']:.2f}x{per_cpu}")
     return 0
 
 

@@ -62,6 +62,8 @@ def test_bench_times_a_baseline_core_beside_this_one(tmp_path: Path):
     r = subprocess.run(cmd + ["--baseline", str(SPH)], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     line = next(ln for ln in r.stdout.splitlines() if ln.startswith("this core vs baseline"))
-    assert re.search(r"dam break dx = 0\.08 m, paper, 1 thread\(s\): particle-steps/s \S+ vs \S+: \d+\.\d\dx$", line)
+    ratio = r"\S+ vs \S+: \d+\.\d\dx"
+    assert re.search(rf"dam break dx = 0\.08 m, paper, 1 thread\(s\): particle-steps/s {ratio}; per CPU second {ratio}$",
+                     line), line
     bad = subprocess.run(cmd + ["--baseline", str(tmp_path / "nope")], cwd=ROOT, capture_output=True, text=True)
     assert bad.returncode == 2 and "--baseline" in bad.stderr
