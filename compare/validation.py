@@ -249,20 +249,22 @@ def _render_convergence(seqs: list[Sequence]) -> list[str]:
              "(generalised Richardson extrapolation; Roache 1998, Celik et al. 2008), the extrapolated head h0, "
              "and the grid convergence index of the finest head (GCI, Celik et al. 2008, safety factor 1.25): the "
              "finest head is within it of h0 if the sequence is asymptotic. An order at the search bound, or an "
-             "oscillatory sequence, says the heads are not yet in the asymptotic range: their differences are "
-             "then of the size of the settled head's own scatter (a few mm for the SPH).", ""]
+             "oscillatory sequence, says the heads are not yet in the asymptotic range (no h0 or GCI is given "
+             "then): their differences are of the size of the settled head's own scatter (a few mm for the SPH).",
+             ""]
     hdr = ["solver", "Q [l/s]", "runs (coarsest first)", "dx / cell [m]", "settled heads [m]", "observed order",
            "extrapolated h0 [m]", "GCI of the finest", "finest vs band at P", "h0 vs band at P"]
     lines.append("| " + " | ".join(hdr) + " |")
     lines.append("|" + "---|" * len(hdr))
     for q in seqs:
         f, fine = q.fit, q.rows[-1]
-        h0 = f["h0"] if f and f["p"] is not None else None
+        asymptotic = bool(f and f["p"] is not None and not f["at_bound"])
+        h0 = f["h0"] if asymptotic else None  # an order at the search bound extrapolates nothing
         lines.append("| " + " | ".join([
             fine.solver, _f(fine.Q * 1000, ".0f"), ", ".join(r.run for r in q.rows),
             " / ".join(f"{r.resolution:g}" for r in q.rows), " / ".join(_f(r.head) for r in q.rows),
             describe(f) if f else "two resolutions: no order", _f(h0),
-            _pct(f["gci_fine"]).lstrip("+") if f and f["gci_fine"] is not None else "-",
+            _pct(f["gci_fine"]).lstrip("+") if asymptotic and f["gci_fine"] is not None else "-",
             _pct(band_error(fine.head, fine.band)), _pct(band_error(h0, fine.band)) if h0 else "-"]) + " |")
     lines.append("")
     return lines
