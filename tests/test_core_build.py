@@ -31,7 +31,8 @@ def test_every_symmetric_pair_loop_is_vectorised():
     subprocess.run(["make", "-s", "-C", str(ROOT), "build/sph"], check=True, capture_output=True)
     asm = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(SPH)], check=True, capture_output=True,
                          text=True).stdout
-    # with AVX2 (-march=native) the 4 lanes must run in 32-byte registers, not as pairs of 16-byte ones
+    # with AVX2 (-march=native) the lanes must run in 32-byte (or, AVX-512, 64-byte) registers, not as pairs of
+    # 16-byte ones
     try:
         avx2 = " avx2" in Path("/proc/cpuinfo").read_text()
     except OSError:
@@ -45,7 +46,7 @@ def test_every_symmetric_pair_loop_is_vectorised():
             if fn.startswith("sympair_"):
                 counts[fn] = 0
             continue
-        if fn in counts and PACKED.search(line) and (not avx2 or "%ymm" in line):
+        if fn in counts and PACKED.search(line) and (not avx2 or "%ymm" in line or "%zmm" in line):
             counts[fn] += 1
     assert len(counts) >= 24, sorted(counts)  # every kernel x viscosity x boundary x density of schemes.def
     scalar = {f: n for f, n in counts.items() if n < MIN_PACKED}
