@@ -311,10 +311,17 @@ def _cells(run_dir: Path) -> int | None:
 
 
 def _solver_cpu(run_dir: Path, nprocs: int) -> float | None:
-    """CPU seconds of interFoam: its last ExecutionTime (the master rank's CPU time) times the ranks; None
+    """CPU seconds of interFoam: the last ExecutionTime (the master rank's CPU time) of its log and of each
+    earlier log of a resumed run (log.interFoam.N: each segment counts from 0 again), times the ranks; None
     without a log."""
-    _, cpu, _ = foam_log_steps(Path(run_dir) / "log.interFoam")
-    return cpu[-1] * nprocs if cpu else None
+    run_dir = Path(run_dir)
+    logs = [run_dir / "log.interFoam"] + [f for f in run_dir.glob("log.interFoam.*") if f.suffix[1:].isdigit()]
+    total, found = 0.0, False
+    for log in logs:
+        _, cpu, _ = foam_log_steps(log)
+        if cpu:
+            total, found = total + cpu[-1], True
+    return total * nprocs if found else None
 
 
 def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, status: str,

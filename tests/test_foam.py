@@ -236,3 +236,20 @@ def test_coarse_run_settles_near_measured_head_and_conserves_mass(tmp_path):
         assert key in js, key
     assert js["solver"] == "openfoam" and js["cells"] > 0
     assert 0 < js["cpu_time_s"] <= js["wall_time_s"] * js["np"] + 1.0  # interFoam's own CPU seconds
+
+
+def test_the_cpu_seconds_of_a_resumed_run_add_every_segment(tmp_path: Path):
+    """A resumed run's earlier solver logs are kept as log.interFoam.N, each counting its ExecutionTime from 0:
+    the run's CPU seconds are the sum of each log's last ExecutionTime, times the ranks."""
+    from foam_cases.post import _solver_cpu
+
+    def log(name: str, *exec_s: float) -> None:
+        (tmp_path / name).write_text("".join(f"Time = {0.1 * (k + 1):g}\n\nExecutionTime = {e:g} s  ClockTime = "
+                                             f"{int(2 * e)} s\n\n" for k, e in enumerate(exec_s)))
+    assert _solver_cpu(tmp_path, 1) is None
+    log("log.interFoam", 10.0, 25.5)
+    assert _solver_cpu(tmp_path, 1) == pytest.approx(25.5)
+    log("log.interFoam.1", 100.0, 271.9)
+    log("log.interFoam.2", 2004.0)
+    (tmp_path / "log.interFoam.orig").write_text("ExecutionTime = 9999 s  ClockTime = 1 s\n")  # not a segment
+    assert _solver_cpu(tmp_path, 2) == pytest.approx(2 * (25.5 + 271.9 + 2004.0))
