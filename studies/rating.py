@@ -388,9 +388,10 @@ def summary_lines(points: list[Point]) -> list[str]:
             continue
         worst = max(got, key=lambda p: abs(p.vs_band))
         every = len(got) == len(Qs) and all(abs(p.vs_band) <= AGREE for p in got)
+        missing = "" if len(got) == len(Qs) else f" ({len(Qs) - len(got)} without a settled head)"
         out.append(f"{solver.upper()}: settled heads at {len(got)} of {len(Qs)} discharges; the largest distance from "
                    f"the band at its P is {_pct(worst.vs_band)} at {worst.Q * 1000:g} l/s: every discharge within "
-                   f"{100 * AGREE:g} % of its band: {'yes' if every else 'no'}.")
+                   f"{100 * AGREE:g} % of its band: {'yes' if every else 'no'}{missing}.")
     pr = []
     for Q in Qs:
         s = next((p for p in points if p.Q == Q and p.solver == "sph" and p.head), None)
@@ -400,8 +401,9 @@ def summary_lines(points: list[Point]) -> list[str]:
     if pr:
         Q, d = max(pr, key=lambda t: abs(t[1]))
         every = len(pr) == len(Qs) and all(abs(x) <= AGREE for _, x in pr)
+        missing = "" if len(pr) == len(Qs) else f" ({len(Qs) - len(pr)} without a head from both)"
         out.append(f"SPH against VOF at {len(pr)} of {len(Qs)} discharges: the largest difference is {_pct(d)} at "
-                   f"{Q * 1000:g} l/s: every discharge within {100 * AGREE:g} %: {'yes' if every else 'no'}.")
+                   f"{Q * 1000:g} l/s: every discharge within {100 * AGREE:g} %: {'yes' if every else 'no'}{missing}.")
     return out
 
 
