@@ -213,6 +213,12 @@ def compare_levers(rows: list[Row]) -> list[Lever]:
     return sorted(best.values(), key=lambda lv: (lv.key, lv.run.Q, -lv.run.resolution, lv.run.run))
 
 
+def _keep_newest(group: dict, key, r: Row) -> None:
+    """group[key] = r unless the run there is newer (of several runs with one key, the newest counts)"""
+    if key not in group or r.mtime > group[key].mtime:
+        group[key] = r
+
+
 @dataclass
 class Sequence:
     rows: list[Row]  # one run per resolution, coarsest first
@@ -228,9 +234,7 @@ def convergence_sequences(rows: list[Row]) -> list[Sequence]:
         if r.head is None or r.Q is None or not r.family:
             continue
         g = groups.setdefault((r.solver, round(r.Q, 6), r.family), {})
-        key = round(r.resolution, 9)
-        if key not in g or r.mtime > g[key].mtime:
-            g[key] = r
+        _keep_newest(g, round(r.resolution, 9), r)
     out = []
     for g in groups.values():
         if len(g) < 2:
@@ -280,9 +284,7 @@ def start_memory(rows: list[Row]) -> list[list[Row]]:
             continue
         rest = tuple(sorted((k, repr(v)) for k, v in r.settings.items() if k != "start"))
         g = groups.setdefault((round(r.Q, 6), round(r.resolution, 9), rest), {})
-        key = (r.settings["start"], -1.0 if r.level is None else r.level)
-        if key not in g or r.mtime > g[key].mtime:
-            g[key] = r
+        _keep_newest(g, (r.settings["start"], -1.0 if r.level is None else r.level), r)
     out = [[g[k] for k in sorted(g)] for g in groups.values() if len(g) >= 2]
     return sorted(out, key=lambda g: (g[0].Q, -g[0].resolution, g[0].run))
 
