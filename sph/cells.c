@@ -1,5 +1,10 @@
-/* cells.c: cell list with cells of side >= 2h (the kernel support); particles are physically reordered by
- * cell at every rebuild (counting sort, O(N)), so each row of 3 neighbour cells is one contiguous range. */
+/* cells.c: cell list with cells of side 2h + m (the kernel support plus a skin m); particles are physically
+ * reordered by cell at every rebuild (counting sort, O(N)), so each row of 3 neighbour cells is one
+ * contiguous range. A build is kept while it still holds every pair (a Verlet skin: Verlet 1967; LAMMPS'
+ * neighbor skin): two particles within 2h of each other, each within m/2 of its position at the build, were
+ * within 2h + m at the build, so in each other's 3 x 3 cells. Between builds the particles keep their order
+ * and their cell of the build (the pair loops, the wall lists and contacts use it); removed particles stay in
+ * place, moved out of every support, until the next build drops them. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -65,6 +70,7 @@ int cells_rebuild(Sim *s)
         S->x[d] = P->x[k], S->y[d] = P->y[k], S->vx[d] = P->vx[k], S->vy[d] = P->vy[k], S->rho[d] = P->rho[k];
         S->msph[d] = P->msph[k], S->rep[d] = P->rep[k], S->kind[d] = P->kind[k], S->inlet[d] = P->inlet[k];
         S->id[d] = P->id[k], S->ax[d] = P->ax[k], S->ay[d] = P->ay[k], S->drho[d] = P->drho[k];
+        S->xr[d] = P->x[k], S->yr[d] = P->y[k]; /* the build position */
     }
     /* swap every array except the scratch cell index */
     int *keep = P->cell;
@@ -80,4 +86,25 @@ int cells_rebuild(Sim *s)
     for (int c = 0; c < nc; c++)
         for (int k = cl->start[c]; k < cl->start[c + 1]; k++) P->cell[k] = c, P->celld[k] = c;
     return dropped;
+}
+
+/* Rebuild when a particle (not a removed one) is more than SPH_CELL_REBUILD m from its build position, or was
+ * added since. The time step keeps a particle within 0.4 m / 2 = 0.2 m of its start-of-step position up to
+ * the last force evaluation of a step (rk2's midpoint, integrator.c), so 0.3 m + 0.2 m stays within m / 2. */
+int cells_update(Sim *s)
+{
+    const Particles *P = &s->P;
+    const int n = P->n;
+    const double m = s->cl.size - 2.0 * s->h; /* the skin [m] */
+    const double lim = SPH_CELL_REBUILD * m, lim2 = lim * lim;
+    int stale = 0;
+#pragma omp parallel for schedule(static) reduction(| : stale)
+    for (int i = 0; i < n; i++) {
+        const double dx = P->x[i] - P->xr[i], dy = P->y[i] - P->yr[i];
+        stale |= P->kind[i] != KIND_REMOVED && !(dx * dx + dy * dy <= lim2); /* NaN and HUGE_VAL: stale */
+    }
+    if (!stale) return 0;
+    cells_rebuild(s);
+    s->cell_builds++;
+    return 1;
 }

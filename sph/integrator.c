@@ -4,8 +4,9 @@
  * symplectic kick-drift-kick leapfrog (velocity Verlet) with a predicted velocity and density for the
  *            velocity-dependent terms: one force evaluation per step, time-reversible.
  * Time step (Monaghan 1992): dt = cfl min( h / (c_max + max_ij |mu_ij|), sqrt(h / |a|_max) ),
- * and 0.125 h^2 / nu for laminar viscosity (Morris et al. 1997); also dt <= 0.4 (cell margin) / |v|_max so no
- * neighbour leaves the 3x3 cells between two builds. */
+ * and 0.125 h^2 / nu for laminar viscosity (Morris et al. 1997); also dt <= 0.4 (cell skin) / |v|_max, so that
+ * within a step no particle moves more than 0.2 skin before rk2's midpoint evaluation (cells.c: cells_update
+ * rebuilds at 0.3 skin, and the build holds every pair up to 0.5 skin). */
 #include <math.h>
 
 #include "sph.h"
@@ -18,10 +19,13 @@ double sim_timestep(Sim *s)
 #pragma omp parallel for schedule(static) reduction(max : cmax, mumax, a2max, v2max)
     for (int i = 0; i < n; i++) {
         if (P->kind[i] != KIND_FLUID) continue;
-        cmax = fmax(cmax, P->c[i]);
-        mumax = fmax(mumax, P->mumax[i]);
-        a2max = fmax(a2max, P->ax[i] * P->ax[i] + P->ay[i] * P->ay[i]);
-        v2max = fmax(v2max, P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i]);
+        /* maxima as selects (a NaN is ignored, as by fmax, which GCC leaves a libm call here) */
+        const double c = P->c[i], mu = P->mumax[i];
+        const double a2 = P->ax[i] * P->ax[i] + P->ay[i] * P->ay[i], v2 = P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i];
+        cmax = c > cmax ? c : cmax;
+        mumax = mu > mumax ? mu : mumax;
+        a2max = a2 > a2max ? a2 : a2max;
+        v2max = v2 > v2max ? v2 : v2max;
     }
     const double h = s->h;
     double dt = h / (fmax(cmax, s->c0) + mumax);                /* Courant + viscous, Monaghan (1992) */
@@ -29,7 +33,7 @@ double sim_timestep(Sim *s)
     dt *= s->sc.cfl;
     const double vdt = visc_dt(s);                              /* the viscosity's own limit */
     if (isfinite(vdt)) dt = fmin(dt, vdt);
-    const double margin = s->cl.size - 2.0 * h;                 /* [m] */
+    const double margin = s->cl.size - 2.0 * h;                 /* the cell skin [m] */
     if (v2max > 0) dt = fmin(dt, 0.4 * margin / sqrt(v2max));
     return dt;
 }
@@ -188,7 +192,7 @@ int integrator_step(Sim *s)
 
 int sim_step(Sim *s)
 {
-    cells_rebuild(s);
+    cells_update(s); /* the cell list of the last build while it holds every pair (cells.c) */
     int nf = 0;
     const Particles *P = &s->P;
     for (int i = 0; i < P->n; i++) nf += P->kind[i] == KIND_FLUID;

@@ -85,10 +85,12 @@ void openbc_apply(Sim *s)
             }
             if (gone) s->n_removed++;
             else if (!(x >= dom[0] && x <= dom[2] && y >= dom[1] && y <= dom[3])) gone = 1, s->n_lost++;
-            if (gone) {
+            if (gone) { /* no mass, and beyond every support (like the padding) until the next cell build */
                 P->kind[i] = KIND_REMOVED;
                 P->msph[i] = 0.0;
                 P->rep[i] = 0.0;
+                P->x[i] = P->y[i] = 1e30;
+                P->vx[i] = P->vy[i] = 0.0;
             }
         }
     }

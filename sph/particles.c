@@ -1,5 +1,6 @@
 /* particles.c: structure-of-arrays storage. Growth (inlets) doubles the capacity, outside the pair loops. */
 #include <limits.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,8 +42,9 @@ int sph_icount(double v)
 }
 
 #define DARRAYS(P) &P->x, &P->y, &P->vx, &P->vy, &P->rho, &P->x0, &P->y0, &P->vx0, &P->vy0, &P->rho0s, \
-    &P->ax, &P->ay, &P->drho, &P->p, &P->pr2, &P->c, &P->msph, &P->rep, &P->mumax, &P->irho, &P->celld
-#define NDARRAYS 21
+    &P->ax, &P->ay, &P->drho, &P->p, &P->pr2, &P->c, &P->msph, &P->rep, &P->mumax, &P->irho, &P->celld, \
+    &P->xr, &P->yr
+#define NDARRAYS 23
 
 static void *grow(void *p, size_t n)
 {
@@ -101,6 +103,7 @@ int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, 
     int i = P->n++;
     P->x[i] = x, P->y[i] = y, P->vx[i] = vx, P->vy[i] = vy, P->rho[i] = rho;
     P->x0[i] = x, P->y0[i] = y, P->vx0[i] = vx, P->vy0[i] = vy, P->rho0s[i] = rho;
+    P->xr[i] = P->yr[i] = HUGE_VAL; /* in no cell yet: the next cells_update rebuilds */
     P->ax[i] = P->ay[i] = P->drho[i] = 0.0;
     P->p[i] = P->pr2[i] = 0.0, P->c[i] = s->c0, P->mumax[i] = 0.0;
     P->kind[i] = (int8_t)kind;

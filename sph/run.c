@@ -151,6 +151,7 @@ static int write_summary(const char *dir, const Sim *s, const char *status, cons
     cJSON_AddNumberToObject(pc, "lost", (double)s->n_lost);
     cJSON_AddNumberToObject(pc, "crossed_wall", (double)s->n_crossed);
     cJSON_AddNumberToObject(o, "steps", (double)s->step);
+    cJSON_AddNumberToObject(o, "cell_builds", (double)s->cell_builds);
     cJSON_AddNumberToObject(o, "t", s->t);
     cJSON_AddNumberToObject(o, "dt_min", s->dt_min);
     cJSON_AddNumberToObject(o, "dt_max", s->dt_max);

@@ -208,14 +208,14 @@ int sim_setup(Sim *s, char *err, int errlen)
                               hydrostatic_density(s, in->free_surface - y), KIND_BUFFER, k);
             }
     }
-    /* cell list over the domain and every particle, cells of side 2h plus a margin for the motion within
-     * a step (checked every step, see integrator.c) */
+    /* cell list over the domain and every particle, cells of side 2h plus a skin for the motion between
+     * builds (cells_update) */
     double bx0 = sc->domain[0], by0 = sc->domain[1], bx1 = sc->domain[2], by1 = sc->domain[3];
     for (int i = 0; i < s->P.n; i++) {
         bx0 = fmin(bx0, s->P.x[i]), bx1 = fmax(bx1, s->P.x[i]);
         by0 = fmin(by0, s->P.y[i]), by1 = fmax(by1, s->P.y[i]);
     }
-    double size = 2.0 * s->h * 1.05;
+    double size = 2.0 * s->h * (1.0 + SPH_CELL_SKIN);
     cells_init(&s->cl, bx0 - size, by0 - size, bx1 + size, by1 + size, size);
     walls_index(s);
     boundary_init(s); /* the walls' initial state (e.g. the hydrostatic density of dynamic walls) */

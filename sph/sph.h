@@ -111,6 +111,7 @@ typedef struct {
     double *mumax;                     /* max |mu_ij| over the neighbours [m/s] (time step) */
     double *irho;                      /* 1/rho [m^3/kg] */
     double *celld;                     /* cell index of the last build, as a double (lane masks) */
+    double *xr, *yr;                   /* position at the last cell build [m] (HUGE_VAL: added since) */
     int8_t *kind;
     int8_t *inlet;                     /* inlet index of a buffer particle, else -1 */
     int64_t *id;
@@ -138,8 +139,11 @@ typedef struct {
     int ivmax, irho; /* particle indices of vmax and rho_err (-1: no fluid) */
 } Diagnostics;
 
-/* Cell list: square cells of side >= 2h (kernel support) over a fixed box, row-major;
- * particles are physically sorted by cell, cell c holds [start[c], start[c+1]). */
+/* Cell list: square cells of side 2h (1 + SPH_CELL_SKIN) (kernel support plus a skin) over a fixed box,
+ * row-major; particles are physically sorted by cell at each build, cell c holds [start[c], start[c+1]).
+ * A build serves every step until a particle has moved SPH_CELL_REBUILD of the skin (cells_update). */
+#define SPH_CELL_SKIN 0.2     /* skin m = SPH_CELL_SKIN x 2h [-]: the fastest of 0.1, 0.2, 0.3 on the weir */
+#define SPH_CELL_REBUILD 0.3  /* rebuild once a particle is this fraction of m from its build position [-] */
 typedef struct {
     double x0, y0;   /* lower-left corner [m] */
     double size;     /* cell side [m] */
@@ -163,6 +167,7 @@ typedef struct {
     double gnorm;      /* |g| [m/s^2] */
     double t, dt, dt_min, dt_max;
     long step;
+    long cell_builds;  /* cell-list builds of the time loop (cells_update) */
     int64_t next_id;
     long n_injected, n_removed, n_lost;
     long n_crossed;    /* fluid particles that crossed a wall polyline (the run stops at the first) */
@@ -238,6 +243,9 @@ void cells_free(CellList *cl);
 /* remove KIND_REMOVED particles, sort the rest by cell (physically); returns the number of particles
  * outside the cell box that were dropped (should be 0: the domain rule removes them first) */
 int cells_rebuild(Sim *s);
+/* cells_rebuild if the last build no longer holds every pair within 2h (a particle moved more than
+ * SPH_CELL_REBUILD of the skin since, or was added since); returns 1 if it rebuilt */
+int cells_update(Sim *s);
 int cells_index(const CellList *cl, double x, double y);
 
 /* forces.c */
