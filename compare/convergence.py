@@ -5,7 +5,8 @@ exactly three it is the generalised Richardson extrapolation of Roache (1998) an
 Fluids Eng. 130, 078001: the ASME procedure), which needs no constant refinement ratio; for more it is the
 least-squares fit. ``gci_fine`` is Celik et al.'s grid convergence index of the finest head (Eq. 5 there,
 safety factor 1.25): a band around the finest head that holds the extrapolated one for an asymptotic
-sequence. The sequence is ``monotone`` when the successive differences keep their sign, ``oscillatory``
+sequence. ``extrapolate_two`` is the two-resolution Richardson extrapolation with an order observed elsewhere
+(Roache 1998: then the safety factor is 3). The sequence is ``monotone`` when the successive differences keep their sign, ``oscillatory``
 when they alternate (no order is defined: p and h0 are then None), ``flat`` when the heads agree to round-off.
 
 The validation page (compare.validation) and the sweep (studies.sweep) both call it.
@@ -16,6 +17,7 @@ import numpy as np
 
 P_RANGE = (0.25, 6.0)  # [-] the orders searched; a fit at either end says the heads are not asymptotic
 GCI_SAFETY = 1.25  # [-] Celik et al. (2008), three or more grids
+GCI_SAFETY_TWO = 3.0  # [-] Roache (1998), two grids with an order not observed on them
 
 
 def _kind(r: np.ndarray, h: np.ndarray) -> str:
@@ -61,6 +63,20 @@ def fit_order(res: list[float], head: list[float]) -> dict | None:
     out.update(p=p, h0=h0, C=C, rms=rms, at_bound=p <= P_RANGE[0] + 1e-9 or p >= P_RANGE[1] - 1e-9,
                gci_fine=gci)
     return out
+
+
+def extrapolate_two(res: list[float], head: list[float], p: float) -> dict | None:
+    """h0 = h1 + (h1 - h2) / (r^p - 1) from two (resolution [m], head [m]) pairs, h1 the finer and r the
+    refinement ratio, with an order p observed on another sequence; and the GCI of the finer head with
+    Roache's safety factor for two grids, GCI_SAFETY_TWO |h2 - h1| / h1 / (r^p - 1). Returns {'h0',
+    'gci_fine', 'p'} or None (not two distinct resolutions, or p <= 0)."""
+    pts = sorted((float(r), float(h)) for r, h in zip(res, head) if np.isfinite(r) and np.isfinite(h) and r > 0)
+    if len(pts) != 2 or pts[0][0] == pts[1][0] or not p > 0:
+        return None
+    (r1, h1), (r2, h2) = pts
+    k = (r2 / r1) ** p - 1.0
+    return {"h0": h1 + (h1 - h2) / k, "gci_fine": GCI_SAFETY_TWO * abs((h2 - h1) / h1) / k if h1 else None,
+            "p": float(p)}
 
 
 def describe(f: dict | None) -> str:

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import analyse
-from .convergence import describe, fit_order
+from .convergence import describe, extrapolate_two, fit_order
 from .readers import RunError, read_run
 from .scores import score_run
 from weirlab import rundir
@@ -244,6 +244,20 @@ def convergence_sequences(rows: list[Row]) -> list[Sequence]:
     return sorted(out, key=lambda q: (q.rows[0].solver, q.rows[0].Q, q.rows[0].run))
 
 
+def _asymptotic(q: Sequence) -> bool:
+    return bool(q.fit and q.fit["p"] is not None and not q.fit["at_bound"])
+
+
+def borrowed_order(q: Sequence, seqs: list[Sequence]) -> Sequence | None:
+    """For a sequence of two resolutions: the sequence of the same solver and settings (``family``) at
+    another discharge whose order was observed (three or more resolutions, monotone, not at the search
+    bound), the nearest in discharge; None if there is none."""
+    fam, solver, Q = q.rows[0].family, q.rows[0].solver, q.rows[0].Q
+    donors = [d for d in seqs if d is not q and _asymptotic(d) and d.rows[0].solver == solver
+              and d.rows[0].family == fam]
+    return min(donors, key=lambda d: abs(d.rows[0].Q - Q), default=None)
+
+
 def _render_convergence(seqs: list[Sequence]) -> list[str]:
     if not seqs:
         return []
@@ -254,7 +268,10 @@ def _render_convergence(seqs: list[Sequence]) -> list[str]:
              "and the grid convergence index of the finest head (GCI, Celik et al. 2008, safety factor 1.25): the "
              "finest head is within it of h0 if the sequence is asymptotic. An order at the search bound, or an "
              "oscillatory sequence, says the heads are not yet in the asymptotic range (no h0 or GCI is given "
-             "then): their differences are of the size of the settled head's own scatter (a few mm for the SPH).",
+             "then): their differences are of the size of the settled head's own scatter (a few mm for the SPH). "
+             "Two resolutions give no order; where the same solver with the same settings has an observed order "
+             "at another discharge, h0 and the GCI of two resolutions use it (Richardson extrapolation with an "
+             "assumed order, Roache 1998, safety factor 3): an estimate, marked (assumed).",
              ""]
     hdr = ["solver", "Q [l/s]", "runs (coarsest first)", "dx / cell [m]", "settled heads [m]", "observed order",
            "extrapolated h0 [m]", "GCI of the finest", "finest vs band at P", "h0 vs band at P"]
@@ -262,13 +279,20 @@ def _render_convergence(seqs: list[Sequence]) -> list[str]:
     lines.append("|" + "---|" * len(hdr))
     for q in seqs:
         f, fine = q.fit, q.rows[-1]
-        asymptotic = bool(f and f["p"] is not None and not f["at_bound"])
+        asymptotic = _asymptotic(q)
         h0 = f["h0"] if asymptotic else None  # an order at the search bound extrapolates nothing
+        gci = f["gci_fine"] if asymptotic else None
+        order = describe(f) if f else "two resolutions: no order"
+        donor = borrowed_order(q, seqs) if f is None else None
+        if donor is not None:
+            two = extrapolate_two([r.resolution for r in q.rows], [r.head for r in q.rows], donor.fit["p"])
+            if two is not None:
+                h0, gci = two["h0"], two["gci_fine"]
+                order = f"two resolutions; p = {donor.fit['p']:.2f} of {donor.rows[0].Q * 1000:.0f} l/s (assumed)"
         lines.append("| " + " | ".join([
             fine.solver, _f(fine.Q * 1000, ".0f"), ", ".join(r.run for r in q.rows),
             " / ".join(f"{r.resolution:g}" for r in q.rows), " / ".join(_f(r.head) for r in q.rows),
-            describe(f) if f else "two resolutions: no order", _f(h0),
-            _pct(f["gci_fine"]).lstrip("+") if asymptotic and f["gci_fine"] is not None else "-",
+            order, _f(h0), _pct(gci).lstrip("+") if gci is not None else "-",
             _pct(band_error(fine.head, fine.band)), _pct(band_error(h0, fine.band)) if h0 else "-"]) + " |")
     lines.append("")
     return lines

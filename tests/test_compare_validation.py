@@ -104,6 +104,32 @@ def test_convergence_sequences_take_one_run_per_resolution_and_give_the_observed
     assert "p = 1.50" in page and "oscillatory: no order" in page and "two resolutions: no order" in page
 
 
+def test_two_resolutions_borrow_the_order_of_the_same_settings_at_another_discharge():
+    """Yardstick: Richardson with an assumed order, h0 = h1 + (h1 - h2) / (r^p - 1) and Roache's two-grid
+    GCI 3 |h2 - h1| / h1 / (r^p - 1), the order p = 1.5 observed on the 156 l/s sequence of the same
+    settings; a two-resolution sequence of other settings borrows nothing."""
+    from compare.convergence import extrapolate_two
+    from compare.validation import borrowed_order, convergence_sequences, render
+    law = lambda dx: 0.565 - 2.0 * dx ** 1.5  # noqa: E731
+    rows = [_row("A04", dx=0.04, head=law(0.04)), _row("A03", dx=0.03, head=law(0.03)),
+            _row("A02", dx=0.02, head=law(0.02)),
+            _row("B04", Q=0.089, dx=0.04, head=0.380), _row("B02", Q=0.089, dx=0.02, head=0.386),
+            _row("C04", Q=0.089, dx=0.04, cfl=0.3, head=0.380), _row("C02", Q=0.089, dx=0.02, cfl=0.3, head=0.386)]
+    seqs = convergence_sequences(rows)
+    by = {q.rows[0].run: q for q in seqs}
+    assert borrowed_order(by["B04"], seqs) is by["A04"] and borrowed_order(by["C04"], seqs) is None
+    k = 2.0 ** 1.5 - 1.0
+    two = extrapolate_two([0.04, 0.02], [0.380, 0.386], by["A04"].fit["p"])
+    assert two["h0"] == pytest.approx(0.386 + 0.006 / k, rel=1e-3)
+    assert two["gci_fine"] == pytest.approx(3.0 * 0.006 / 0.386 / k, rel=1e-3)
+    assert extrapolate_two([0.02, 0.02], [0.38, 0.39], 1.0) is None and extrapolate_two([0.04, 0.02], [0.38, 0.39], 0.0) is None
+    page = render(rows).split("## Convergence in the resolution")[1].split("##")[0]
+    line_b = next(ln for ln in page.splitlines() if "| B04, B02 |" in ln)
+    line_c = next(ln for ln in page.splitlines() if "| C04, C02 |" in ln)
+    assert "p = 1.50 of 156 l/s (assumed)" in line_b and f"| {0.386 + 0.006 / k:.4f} |" in line_b
+    assert "two resolutions: no order" in line_c
+
+
 def test_start_memory_groups_the_runs_that_differ_in_their_start_only():
     from compare.validation import render, start_memory
     rows = [_row("A2-z3.0", dx=0.02, head=0.5612), _row("A2-z3.35", dx=0.02, head=0.5590, level=0.55),
