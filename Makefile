@@ -6,6 +6,7 @@ Z        ?=           # initial water depth above the reservoir floor [m]; empty
 DX       ?= 0.04      # SPH particle spacing [m] (the paper: 0.01)
 DOMAIN   ?= trim      # SPH domain: full (the paper's) or trim (see README, "Model only what the scene requires")
 START    ?=           # SPH start: table (the reservoir at rest at depth Z) or weir_equations (warm); empty: the scene's
+FROM     ?=           # SPH start from this run's last state (same discharge, e.g. a coarse settled run), mapped onto DX
 CELL     ?= 0.04      # OpenFOAM base cell size [m]
 NP       ?= 1         # OpenFOAM MPI ranks (>1: decomposePar + mpirun + reconstructPar)
 THREADS  ?= 2         # OpenMP threads for the SPH core
@@ -115,7 +116,7 @@ fuzz-core: build/sph .venv/.installed  ## the full fuzz run of the core's scene.
 run-sph: build/sph .venv/.installed  ## SPH weir run (default: A2, coarse, trimmed domain, until the head settles)
 	$(PY) -m sph weir --case $(CASE) $(if $(strip $(Q)),--Q $(Q)) $(if $(strip $(Z)),--z $(Z)) --dx $(DX) \
 	  --domain $(DOMAIN) --threads $(THREADS) $(if $(strip $(START)),--start $(START)) \
-	  $(if $(strip $(T_END)),--t-end $(T_END)) $(if $(strip $(RUN)),-o $(RUN)) --force
+	  $(if $(strip $(FROM)),--from $(FROM)) $(if $(strip $(T_END)),--t-end $(T_END)) $(if $(strip $(RUN)),-o $(RUN)) --force
 
 run-foam: .venv/.installed  ## OpenFOAM interFoam weir run (default: A2, coarse)
 	$(PY) -m foam_cases --case $(CASE) $(if $(strip $(Q)),--Q $(Q)) $(if $(strip $(Z)),--z $(Z)) --cell $(CELL) \

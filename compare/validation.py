@@ -33,6 +33,7 @@ import numpy as np
 from .analysis import analyse
 from .convergence import describe, extrapolate_two, fit_order
 from .readers import RunError, read_run
+from weirlab.readers import MAPPED_REGION_PREFIX
 from .scores import score_run
 from weirlab import rundir
 from weirlab.reference import MEASURED_HEAD, PAPER_SPH, WEIR_HEIGHT, band_error, weir_band
@@ -107,9 +108,12 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
         try:
             scene = json.loads((path / "scene.json").read_text())
             inl = (scene.get("inlets") or [{}])[0]
-            if len(scene.get("fluid", [])) == 1:  # a table start: the reservoir at rest up to this level [m]
-                level = scene["fluid"][0].get("free_surface")
-            start = ("warm (weir equations)" if len(scene.get("fluid", [])) > 1 else "table (at rest)") + (
+            fluid = scene.get("fluid", [])
+            if len(fluid) == 1:  # a table start: the reservoir at rest up to this level [m]
+                level = fluid[0].get("free_surface")
+            mapped = bool(fluid) and str(fluid[0].get("name", "")).startswith(MAPPED_REGION_PREFIX)
+            start = ("mapped (another run's state)" if mapped else "warm (weir equations)" if len(fluid) > 1
+                     else "table (at rest)") + (
                 ", inflow over the water column" if inl.get("follow_level") else
                 f", inflow below y = {inl.get('p1', [0, 0])[1]:g} m")
         except (OSError, ValueError, AttributeError, IndexError):

@@ -78,6 +78,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="table: the reservoir at rest at depth z (the scene's default); weir_equations: a warm start "
                         "at the weir equations' head with the nappe of Eqs. 1-2 flowing, whose steady rule begins "
                         "only after one turnover of the reservoir, L (P + h) / q (sph/WEIR.md)")
+    w.add_argument("--from", dest="start_run", type=Path, default=None, metavar="RUN",
+                   help="start from the last state of the SPH weir run RUN (same domain and discharge, any dx, "
+                        "e.g. a coarse settled one) mapped onto this run's lattice (sph/remap.py)")
     w.add_argument("--t-end", type=float, default=None, metavar="s", help="simulated time (default 30 s)")
     g = w.add_mutually_exclusive_group()
     g.add_argument("--until-steady", dest="steady", action="store_true", default=True,
@@ -434,10 +437,11 @@ def _fmt(v: float) -> str:
     return f"{v:g}"
 
 
-def run_name(tag: str, dx: float, domain: str, start: str | None = None) -> str:
+def run_name(tag: str, dx: float, domain: str, start: str | None = None, start_run: str = "") -> str:
     """``python -m sph weir``'s default run name: tag (the Table 1 case, or Q<Q>-z<z>), spacing, domain, and
-    -warm after a warm start."""
-    return f"{tag}-dx{_fmt(dx)}-{domain}" + ("-warm" if start == "weir_equations" else "")
+    -warm after a warm start, -from-<run> after a start from another run's state."""
+    suffix = {"weir_equations": "-warm", "run": f"-from-{Path(start_run).name}"}.get(start or "", "")
+    return f"{tag}-dx{_fmt(dx)}-{domain}{suffix}"
 
 
 def _weir(a: argparse.Namespace) -> int:
@@ -452,8 +456,12 @@ def _weir(a: argparse.Namespace) -> int:
         ov.append(f"numerics.dx={a.dx!r}")
     if a.domain is not None:
         ov.append(f'weir.domain="{a.domain}"')
+    if a.start is not None and a.start_run is not None:
+        raise SceneError(a.scene, "weir.start", "give --start or --from, not both", a.start)
     if a.start is not None:
         ov += start_overrides(a.start)
+    if a.start_run is not None:
+        ov += ['weir.start="run"', f"weir.start_run={json.dumps(str(a.start_run.resolve()))}"]
     if a.t_end is not None:
         ov.append(f"run.t_end={a.t_end!r}")
     ov.append(f"run.until_steady={'true' if a.steady else 'false'}")
@@ -466,7 +474,7 @@ def _weir(a: argparse.Namespace) -> int:
     c = cases_of(w).get(case, {})
     is_case = bool(case) and abs(c.get("Q", -1) - Q) < 1e-12 and abs(c.get("z", -1) - z) < 1e-12
     tag = case if is_case else f"Q{_fmt(Q)}-z{_fmt(z)}"
-    name = run_name(tag, sc["numerics"]["dx"], w["domain"], w.get("start"))
+    name = run_name(tag, sc["numerics"]["dx"], w["domain"], w.get("start"), w.get("start_run", ""))
     sc["name"] = name
     res = _scene.resolve(sc, a.scene)
     run = a.out if a.out is not None else REPO / "runs" / "sph" / name

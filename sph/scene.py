@@ -838,23 +838,36 @@ def check_resolved(res: dict, src: str | os.PathLike = "<scene>", section: str |
             raise SceneError(src, ukey("domain", "domain"),
                              f"fluid region {f['name']!r} lies wholly outside the domain {_show(d)}: every "
                              "particle would be lost at the first step", f["polygon"])
+    import numpy as np  # noqa: PLC0415
+
+    # a particle deep inside two regions has the disk of radius ~dx/2 about it in both: their boxes overlap by
+    # ~dx in x and in y, so pairs overlapping by less than dx/4 need no test (many small regions stay cheap)
+    boxes = np.array([[min(p[0] for p in f["polygon"]), min(p[1] for p in f["polygon"]),
+                       max(p[0] for p in f["polygon"]), max(p[1] for p in f["polygon"])] for f in res["fluid"]])
+    tol = 0.25 * dx
     for i, fi in enumerate(res["fluid"]):
-        for j in range(i + 1, len(res["fluid"])):
+        b, rest = boxes[i], boxes[i + 1:]
+        near = (rest[:, 0] < b[2] - tol) & (rest[:, 2] > b[0] + tol) & (rest[:, 1] < b[3] - tol) & (rest[:, 3] > b[1] + tol)
+        for j in (np.flatnonzero(near) + i + 1).tolist():
             fj = res["fluid"][j]
             pts = lat[i] if lat[i] is not None and (lat[j] is None or len(lat[i]) <= len(lat[j])) else lat[j]
             other = fj if pts is lat[i] else fi
-            if pts is None or not _bbox_overlap(fi["polygon"], fj["polygon"]):
+            if pts is None:
                 continue
             hit = _deep_inside(other["polygon"], pts, 0.5 * dx - 1e-9)
             if hit is not None:
                 raise SceneError(src, fkey(j, "polygon"), f"overlaps fluid region {fi['name']!r} (fluid[{i}]): "
                                  f"both would put particles near ({hit[0]:.4g}, {hit[1]:.4g}) m; give each part of "
                                  "the water to one region only", fj["polygon"])
+    wall_samples = [_wall_samples(w["polyline"], 0.25 * dx) for w in res["walls"]]
     for i, f in enumerate(res["fluid"]):
         for w_i, w in enumerate(res["walls"]):
-            samples = _wall_samples(w["polyline"], 0.25 * dx)
+            samples = wall_samples[w_i]
             if samples is None or not _bbox_overlap(f["polygon"], w["polyline"]):
                 continue
+            b = boxes[i]  # only the samples in the region's box can be inside it
+            samples = samples[(samples[:, 0] >= b[0]) & (samples[:, 0] <= b[2]) & (samples[:, 1] >= b[1])
+                              & (samples[:, 1] <= b[3])]
             hit = _deep_inside(f["polygon"], samples, 0.5 * dx + 1e-9, strict=True)
             if hit is not None:
                 raise SceneError(src, fkey(i, "polygon"), f"lies across wall \"{w['name']}\" (walls[{w_i}]), which "

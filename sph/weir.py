@@ -262,9 +262,12 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         raise SceneError(scene_file, f"weir.{dom}.geo.x_gauge", "the gauge must lie in the reservoir", x_gauge)
 
     start = w.get("start", "table")
+    if start == "run" and not w.get("start_run"):
+        raise SceneError(scene_file, "weir.start_run", "start = \"run\" needs the run to start from", "")
     # [s] L (P + h) / q at the weir equations' head: the time the reservoir's water takes to be replaced once
     t_turnover = (x_face - x_in) * (weir_equation_head(q, prm["P"], g) - y_floor) / q
     t_min = 0.0
+    mapped: dict = {}
     if start == "weir_equations":
         level = weir_equation_head(q, prm["P"], g)
         fluid = warm_start(x_in, y_floor, x_face, level, q, prm["P"], g, dx, y_top)
@@ -272,6 +275,12 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         # plateau below the steady head until the reservoir's water has been replaced once, which the 2 s
         # windows of the steady rule cannot see (sph/WEIR.md): the rule begins after that turnover
         t_min = t_turnover
+    elif start == "run":
+        x_right = max(p[0] for segs in geo.curves.values() for s in segs for p in s)
+        fluid, mapped = _mapped_start(w["start_run"], scene, scene_file, dx, q, (x_in, y_floor),
+                                      [x_in, min(y_down, y_floor), x_right, y_top], x_face,
+                                      max(p[0] for p in plate), h, g)
+        level = mapped["level"]  # the level beside the inlet (the inflow buffer's initial free surface)
     else:
         fluid = [{"name": "reservoir",
                   "polygon": [[x_in, y_floor], [x_face, y_floor], [x_face, level], [x_in, level]],
@@ -321,7 +330,47 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
             "measured": measured_head(Q),
             "h_sph_paper": next((r.head for r in paper_sph(Q) if r.name == case), None)}
     info["t_turnover"] = t_turnover
+    if mapped:
+        info["mapped"] = mapped
     return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min)
+
+
+def _mapped_start(run: str, scene: dict, scene_file, dx: float, q: float, origin: tuple[float, float],
+                  domain: list[float], x_face: float, x_back: float, h: float, g: float) -> tuple[list[dict], dict]:
+    """``weir.start = "run"``: the fluid of the run's last snapshot on this run's lattice (sph/remap.py), where
+    this scene holds water: not on or below the floor, nor at the plate or in its wall layers under the crest
+    (x_face <= x <= x_back + 4h below the crest). The run must be of this weir at this discharge (its
+    inlet's q). Its own steady rule needs no turnover: the approach flow comes developed."""
+    from .remap import RemapError, as_fluid_regions, map_run
+
+    path = Path(run)
+    if not path.is_absolute():
+        path = REPO / path
+    try:
+        old = json.loads((path / "scene.json").read_text())
+        q_old = float(old["inlets"][0]["q"])
+    except (OSError, ValueError, KeyError, IndexError, TypeError) as exc:
+        raise SceneError(scene_file, "weir.start_run", f"{path}: not an SPH weir run ({exc})", run) from exc
+    if abs(q_old - q) > 1e-9 * q:
+        raise SceneError(scene_file, "weir.start_run", f"{path} carries q = {q_old:g} m^2/s, this run "
+                         f"{q:g}: start from a run of the same discharge", run)
+    y_floor = origin[1]
+
+    def allowed(x, y):  # the lattice lies dx/2 off the floor and the plate's face: dx/4 tells them apart
+        wall = (y < y_floor + 0.25 * dx) | ((x > x_face - 0.25 * dx) & (x < x_back + 4.0 * h) & (y < 0.25 * dx))
+        return ~wall
+
+    try:
+        m = map_run(path, dx, origin, tuple(domain), allowed)
+    except RemapError as exc:
+        raise SceneError(scene_file, "weir.start_run", str(exc), run) from exc
+    rho0 = float(scene["physics"].get("rho0", 1000.0))
+    fluid = as_fluid_regions(m, dx, rho0, g)
+    near = m.y[m.x < origin[0] + 0.2]  # the water column beside the inlet
+    info = {"run": str(path), "snapshot": str(m.snapshot), "t": m.t, "dx_old": m.dx_old, "n_old": m.n_old,
+            "n_new": len(m.x), "mass_ratio": len(m.x) * dx ** 2 / (m.n_old * m.dx_old ** 2),
+            "level": float(near.max() + 0.5 * dx) if near.size else float(m.y.max() + 0.5 * dx)}
+    return fluid, info
 
 
 def weir_equation_head(q: float, P: float, g: float) -> float:

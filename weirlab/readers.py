@@ -10,6 +10,10 @@ import re
 from pathlib import Path
 
 
+# SPH scene.json: the fluid regions of a start mapped from another run's state (sph/remap.py) are named
+# mapped0, mapped1, ...: the readers tell that start by it
+MAPPED_REGION_PREFIX = "mapped"
+
 def read_probes(path: str | Path) -> dict[str, list[float]]:
     """An SPH run's probes.csv as columns (NaN where dry; a row being written, shorter than the header,
     is left out)."""
