@@ -63,6 +63,7 @@ class Built:
     c0_vmax: float = 0.0   # [m/s] expected max |v| for the automatic rule
     info: dict[str, Any] = field(default_factory=dict)  # Q, q, z, level, parameters: for the CLI
     t_min: float = 0.0     # [s] the earliest the steady rule may begin (0: the scene's run.steady.t_min)
+    own_t_min: bool = False  # t_min replaces the scene's run.steady.t_min, the wait after its table start's dip
 
 
 def read_geo(path: str | os.PathLike, overrides: dict[str, float] | None = None,
@@ -315,7 +316,9 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     outlets = [{"name": "outlet", "box": [min(xs), y_down - m, max(xs), y_down]}]
     probes = [{"name": "head", "x": x_gauge}]
     x_right = max(p[0] for segs in geo.curves.values() for s in segs for p in s)
-    domain = [x_in - m, min(y_down, y_floor) - m, x_right, y_top]
+    # the removal box: a margin m around the geometry, also above its top (open air: the start-up surge beside
+    # the inlet at 200 l/s throws spray above y_top, which would count as lost)
+    domain = [x_in - m, min(y_down, y_floor) - m, x_right, y_top + m]
 
     # speed of sound: 10 x the fastest expected speed (Monaghan 1994). The fastest particle is the jet at
     # the outlet, having fallen from at most the top of the domain: v_fall = sqrt(2 g (y_top - y_down)).
@@ -332,7 +335,8 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     info["t_turnover"] = t_turnover
     if mapped:
         info["mapped"] = mapped
-    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min)
+    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min,
+                 own_t_min=start == "run")
 
 
 def _mapped_start(run: str, scene: dict, scene_file, dx: float, q: float, origin: tuple[float, float],
