@@ -427,7 +427,9 @@ def _render_levers(levers: list[Lever]) -> list[str]:
              "gives (the tail mean where the run ran on past its settling, else the settled head), their difference, the lever's head against the band at its own P, "
              "the simulated time to the settled head, the core-seconds and their ratio (base / lever: above 1 the "
              "lever is cheaper), and the largest density error of each. Of several bases, the one that ran nearest "
-             "in time (the same machine load): core-s ratios of runs made far apart are rough.", ""]
+             "in time (the same machine load): core-s ratios of runs made far apart are rough. A start mapped from "
+             "another run's state counts its own core-s only; the run it started from (named in its scene's name, "
+             "-from-RUN) is listed on this page with its own.", ""]
     hdr = ["run", "lever", "base run", "Q [l/s]", "dx [m]", "head [m] (base)", "vs base", "vs band at own P",
            "t_settled [s] (base)", "core-s (base)", "cheaper by", "max density error (base)"]
     lines.append("| " + " | ".join(hdr) + " |")

@@ -598,9 +598,7 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
             s["physics"]["c0"] = geo.c0
         if geo.c0_vmax and not s["physics"].get("c0_vmax"):
             s["physics"]["c0_vmax"] = geo.c0_vmax
-        if geo.own_t_min:  # a start that needs none of the wait the scene's table start does
-            s.setdefault("run", {}).setdefault("steady", {})["t_min"] = geo.t_min
-        elif geo.t_min > 0.0:  # the scene's start needs the steady rule to wait longer
+        if geo.t_min > 0.0:  # the scene's start needs the steady rule to wait longer
             st = s.setdefault("run", {}).setdefault("steady", {})
             st["t_min"] = max(float(st.get("t_min", 0.0)), geo.t_min)
         domain = s.get("domain") or geo.domain

@@ -63,7 +63,6 @@ class Built:
     c0_vmax: float = 0.0   # [m/s] expected max |v| for the automatic rule
     info: dict[str, Any] = field(default_factory=dict)  # Q, q, z, level, parameters: for the CLI
     t_min: float = 0.0     # [s] the earliest the steady rule may begin (0: the scene's run.steady.t_min)
-    own_t_min: bool = False  # t_min replaces the scene's run.steady.t_min, the wait after its table start's dip
 
 
 def read_geo(path: str | os.PathLike, overrides: dict[str, float] | None = None,
@@ -282,6 +281,8 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
                                       [x_in, min(y_down, y_floor), x_right, y_top], x_face,
                                       max(p[0] for p in plate), h, g)
         level = mapped["level"]  # the level beside the inlet (the inflow buffer's initial free surface)
+        # the head keeps the old run's memory for about one turnover too (sph/WEIR.md, "Start"): the rule waits
+        t_min = t_turnover
     else:
         fluid = [{"name": "reservoir",
                   "polygon": [[x_in, y_floor], [x_face, y_floor], [x_face, level], [x_in, level]],
@@ -335,8 +336,7 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     info["t_turnover"] = t_turnover
     if mapped:
         info["mapped"] = mapped
-    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min,
-                 own_t_min=start == "run")
+    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min)
 
 
 def _mapped_start(run: str, scene: dict, scene_file, dx: float, q: float, origin: tuple[float, float],
@@ -344,7 +344,7 @@ def _mapped_start(run: str, scene: dict, scene_file, dx: float, q: float, origin
     """``weir.start = "run"``: the fluid of the run's last snapshot on this run's lattice (sph/remap.py), where
     this scene holds water: not on or below the floor, nor at the plate or in its wall layers under the crest
     (x_face <= x <= x_back + 4h below the crest). The run must be of this weir at this discharge (its
-    inlet's q). Its own steady rule needs no turnover: the approach flow comes developed."""
+    inlet's q). Its steady rule waits one turnover, as after the warm start (build)."""
     from .remap import RemapError, as_fluid_regions, map_run
 
     path = Path(run)

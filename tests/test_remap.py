@@ -121,6 +121,6 @@ def test_the_weir_maps_a_run_onto_its_lattice_where_the_scene_holds_water(tmp_pa
     assert len(b.fluid) == 4 * 16 and xs.max() < -2.8  # nothing from the particle beside the plate
     on = lambda v: np.allclose(v, np.round(v), atol=1e-6)  # noqa: E731
     assert on((xs + 3.0) / 0.02 - 0.5) and on((ys + 2.0) / 0.02 - 0.5) and ys.min() == pytest.approx(-1.99)
-    assert b.info["mapped"]["n_old"] == 17 and b.t_min == 0.0 and b.own_t_min
+    assert b.info["mapped"]["n_old"] == 17 and b.t_min == pytest.approx(b.info["t_turnover"])
     res = _scene.resolve(sc, ROOT / "sph" / "scenes" / "weir.toml")
-    assert res["run"]["steady"]["t_min"] == 0.0  # not the table start's wait
+    assert res["run"]["steady"]["t_min"] == pytest.approx(b.info["t_turnover"])  # the rule waits one turnover
