@@ -67,7 +67,9 @@ def test_full_domain_scene_is_built_from_the_groups():
     assert r["probes"] == [{"name": "head", "x": g.params["x_gauge"]}]
     assert r["run"]["steady"]["probe"] == "head"
     d = r["domain"]
-    assert d[0] < -L and d[1] < -P and d[2] == x_down and d[3] == g.params["y_top"]
+    h = r["numerics"]["h_over_dx"] * r["numerics"]["dx"]
+    # the removal box: 4h beyond the geometry on the left, below and above (spray over the top falls back)
+    assert d[0] < -L and d[1] < -P and d[2] == x_down and d[3] == pytest.approx(g.params["y_top"] + 4 * h)
 
 
 def test_dynamic_walls_drop_the_downstream_face():
