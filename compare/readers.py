@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import math
 import sys
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -18,6 +17,7 @@ from typing import Literal
 import numpy as np
 import pyvista as pv
 
+from weirlab.readers import parse_pvd
 from weirlab.reference import FLUME_WIDTH
 from weirlab.settle import Steady
 
@@ -210,15 +210,9 @@ def _steady(summary: dict, path: Path) -> Steady:
 
 def _pvd(path: Path) -> tuple[np.ndarray, list[Path]]:
     try:
-        root = ET.fromstring(_text(path))
-    except ET.ParseError as exc:
-        raise RunError(f"{path}: not a VTK collection ({exc})") from exc
-    by_t: dict[float, Path] = {}
-    for ds in root.iter("DataSet"):
-        f = path.parent / ds.get("file", "")
-        tv = _number(ds.get("timestep"), f"{path}: DataSet file={ds.get('file', '')!r}: timestep")
-        by_t[tv] = f  # a resumed run lists a time again: the later entry is the one written last
-    items = sorted(by_t.items())
+        items = parse_pvd(_text(path), path)
+    except ValueError as exc:
+        raise RunError(str(exc)) from exc
     for _, f in items:
         _need(f)
     return np.array([t for t, _ in items]), [f for _, f in items]

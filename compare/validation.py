@@ -33,9 +33,9 @@ import numpy as np
 from .analysis import analyse
 from .convergence import describe, extrapolate_two, fit_order
 from .readers import RunError, read_run
-from weirlab.readers import MAPPED_REGION_PREFIX
 from .scores import score_run
 from weirlab import rundir
+from weirlab.readers import MAPPED_REGION_PREFIX
 from weirlab.reference import MEASURED_HEAD, PAPER_SPH, WEIR_HEIGHT, band_error, weir_band
 
 REPO = Path(__file__).resolve().parent.parent

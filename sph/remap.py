@@ -14,14 +14,13 @@ from __future__ import annotations
 
 import json
 import math
-import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from weirlab.readers import MAPPED_REGION_PREFIX
+from weirlab.readers import MAPPED_REGION_PREFIX, parse_pvd
 
 CHUNK = 512  # new particles per block of the brute-force neighbour search (memory ~ CHUNK x old particles)
 
@@ -49,14 +48,13 @@ def last_snapshot(run: Path) -> tuple[Path, float]:
     if not pvd.is_file():
         raise RemapError(f"{pvd}: no such file (the run to start from must be an SPH run directory)")
     try:
-        sets = ET.parse(pvd).getroot().iter("DataSet")
-        items = [(float(d.get("timestep")), d.get("file")) for d in sets]
-    except (ET.ParseError, TypeError, ValueError) as exc:
+        items = parse_pvd(pvd.read_text(), pvd)
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
         raise RemapError(f"{pvd}: unreadable ({exc})") from exc
     if not items:
         raise RemapError(f"{pvd}: lists no snapshot")
-    t, name = max(items)
-    return run / name, t
+    t, snap = items[-1]
+    return snap, t
 
 
 def wendland_c2(q: np.ndarray) -> np.ndarray:

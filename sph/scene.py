@@ -861,11 +861,11 @@ def check_resolved(res: dict, src: str | os.PathLike = "<scene>", section: str |
                                  "the water to one region only", fj["polygon"])
     wall_samples = [_wall_samples(w["polyline"], 0.25 * dx) for w in res["walls"]]
     for i, f in enumerate(res["fluid"]):
+        b = boxes[i]  # only the samples in the region's box can be inside it
         for w_i, w in enumerate(res["walls"]):
             samples = wall_samples[w_i]
-            if samples is None or not _bbox_overlap(f["polygon"], w["polyline"]):
+            if samples is None:
                 continue
-            b = boxes[i]  # only the samples in the region's box can be inside it
             samples = samples[(samples[:, 0] >= b[0]) & (samples[:, 0] <= b[2]) & (samples[:, 1] >= b[1])
                               & (samples[:, 1] <= b[3])]
             hit = _deep_inside(f["polygon"], samples, 0.5 * dx + 1e-9, strict=True)
@@ -881,11 +881,6 @@ _POINTS = 2e6  # largest lattice built here (a few arrays of 16 MB)
 
 def _is_box(poly) -> bool:
     return len(poly) == 4 and len({p[0] for p in poly}) == 2 and len({p[1] for p in poly}) == 2
-
-
-def _bbox_overlap(p, q) -> bool:
-    return not (max(a[0] for a in p) < min(a[0] for a in q) or max(a[0] for a in q) < min(a[0] for a in p)
-                or max(a[1] for a in p) < min(a[1] for a in q) or max(a[1] for a in q) < min(a[1] for a in p))
 
 
 def _lattice(poly, dx: float):

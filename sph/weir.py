@@ -268,6 +268,7 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     t_turnover = (x_face - x_in) * (weir_equation_head(q, prm["P"], g) - y_floor) / q
     t_min = 0.0
     mapped: dict = {}
+    x_right = max(p[0] for segs in geo.curves.values() for s in segs for p in s)
     if start == "weir_equations":
         level = weir_equation_head(q, prm["P"], g)
         fluid = warm_start(x_in, y_floor, x_face, level, q, prm["P"], g, dx, y_top)
@@ -276,7 +277,6 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         # windows of the steady rule cannot see (sph/WEIR.md): the rule begins after that turnover
         t_min = t_turnover
     elif start == "run":
-        x_right = max(p[0] for segs in geo.curves.values() for s in segs for p in s)
         fluid, mapped = _mapped_start(w["start_run"], scene, scene_file, dx, q, (x_in, y_floor),
                                       [x_in, min(y_down, y_floor), x_right, y_top], x_face,
                                       max(p[0] for p in plate), h, g)
@@ -316,7 +316,6 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     xs = [p[0] for p in outlet_line]
     outlets = [{"name": "outlet", "box": [min(xs), y_down - m, max(xs), y_down]}]
     probes = [{"name": "head", "x": x_gauge}]
-    x_right = max(p[0] for segs in geo.curves.values() for s in segs for p in s)
     # the removal box: a margin m around the geometry, also above its top (open air: the start-up surge beside
     # the inlet at 200 l/s throws spray above y_top, which would count as lost)
     domain = [x_in - m, min(y_down, y_floor) - m, x_right, y_top + m]
@@ -372,7 +371,6 @@ def _mapped_start(run: str, scene: dict, scene_file, dx: float, q: float, origin
     fluid = as_fluid_regions(m, dx, rho0, g)
     near = m.y[m.x < origin[0] + 0.2]  # the water column beside the inlet
     info = {"run": str(path), "snapshot": str(m.snapshot), "t": m.t, "dx_old": m.dx_old, "n_old": m.n_old,
-            "n_new": len(m.x), "mass_ratio": len(m.x) * dx ** 2 / (m.n_old * m.dx_old ** 2),
             "level": float(near.max() + 0.5 * dx) if near.size else float(m.y.max() + 0.5 * dx)}
     return fluid, info
 

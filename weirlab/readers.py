@@ -7,12 +7,35 @@ import csv
 import json
 import math
 import re
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 
 # SPH scene.json: the fluid regions of a start mapped from another run's state (sph/remap.py) are named
 # mapped0, mapped1, ...: the readers tell that start by it
 MAPPED_REGION_PREFIX = "mapped"
+
+
+def parse_pvd(text: str, path: Path) -> list[tuple[float, Path]]:
+    """The (time [s], snapshot file) pairs of an SPH run's series.pvd (text read from ``path``), by time; a
+    resumed run lists a time again, and the later entry (the one written last) counts. ValueError naming
+    the file for a document that is not a VTK collection or a time that is not a finite number."""
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise ValueError(f"{path}: not a VTK collection ({exc})") from exc
+    by_t: dict[float, Path] = {}
+    for ds in root.iter("DataSet"):
+        v = ds.get("timestep")
+        try:
+            t = float(v)
+        except (TypeError, ValueError, OverflowError):
+            t = math.nan
+        if not math.isfinite(t):
+            raise ValueError(f"{path}: DataSet file={ds.get('file', '')!r}: timestep: expected a finite number "
+                             f"(got {v!r:.80})")
+        by_t[t] = path.parent / ds.get("file", "")
+    return sorted(by_t.items())
 
 def read_probes(path: str | Path) -> dict[str, list[float]]:
     """An SPH run's probes.csv as columns (NaN where dry; a row being written, shorter than the header,
