@@ -16,6 +16,10 @@ gives the head's convergence in the resolution: the observed order, the extrapol
 sequence of runs that differ in their resolution only (compare.convergence); a fifth the memory of the start:
 the heads of the runs that differ in their start only.
 
+The page's record (``-o`` with .json: docs/validation.json) holds every row it shows; the next page carries the
+recorded rows of the runs it does not read (their directories are on another machine, or gone), marked so, and a
+run directory that is read replaces its row (``--fresh``: no carried rows).
+
 ``python -m studies weir-runs`` (``make weir-runs``) makes such run directories.
 """
 from __future__ import annotations
@@ -74,6 +78,49 @@ class Row:
     mtime: float = 0.0  # [s since the epoch] when summary.json was written (pairs a lever with its base)
     family: tuple = ()  # every setting but the resolution: runs of one family form a convergence sequence
     level: float | None = None  # SPH table start: the initial level above the crest [m] (z - P)
+    carried: bool = False  # from the page's record (RECORD): its run directory is not among those read
+
+
+RECORD_SUFFIX = ".json"  # the page's record beside it (docs/validation.json): every row, to carry runs not here
+RECORD_VERSION = 1
+
+
+def row_to_json(r: Row) -> dict:
+    d = {k: getattr(r, k) for k in Row.__dataclass_fields__ if k != "carried"}
+    d["family"] = [list(kv) for kv in r.family]
+    return d
+
+
+def row_from_json(d: dict) -> Row:
+    """a row of the record (row_to_json), marked carried"""
+    d = dict(d)
+    unknown = set(d) - set(Row.__dataclass_fields__)
+    if unknown:
+        raise ValueError(f"unknown row fields {sorted(unknown)}")
+    d["family"] = tuple(tuple(kv) for kv in d.get("family") or ())
+    if d.get("band") is not None:
+        d["band"] = tuple(d["band"])
+    return Row(**{**d, "carried": True})
+
+
+def read_record(path: Path) -> list[Row]:
+    """The rows of the record at path ([] if there is none); a record this module cannot read fails loudly."""
+    if not path.exists():
+        return []
+    try:
+        doc = json.loads(path.read_text())
+        if doc.get("version") != RECORD_VERSION:
+            raise ValueError(f"version {doc.get('version')!r}, expected {RECORD_VERSION}")
+        return [row_from_json(d) for d in doc["rows"]]
+    except (ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise RunError(f"{path}: not a validation record this version reads ({exc}); move it away or use --fresh")
+
+
+def merge_record(rows: list[Row], record: list[Row]) -> list[Row]:
+    """The rows read from run directories, and the record's rows of every run not among them (by solver and
+    run name): a run directory that is here replaces its recorded row."""
+    here = {(r.solver, r.run) for r in rows}
+    return rows + [r for r in record if (r.solver, r.run) not in here]
 
 
 band = weir_band  # the name this page's callers and tests use
@@ -206,7 +253,8 @@ def compare_levers(rows: list[Row]) -> list[Lever]:
         for b in sph:
             if b is r or abs(b.Q - r.Q) > 1e-9 or abs(b.resolution - r.resolution) > 1e-12:
                 continue
-            diff = [k for k in r.settings if r.settings[k] != b.settings[k]]
+            diff = [k for k in r.settings if r.settings[k] != b.settings.get(k)
+                    and r.settings[k] is not None and b.settings.get(k) is not None]  # None: not recorded
             if len(diff) == 1 and repr(b.settings[diff[0]]) == usual[diff[0]]:
                 out.append(Lever(r, b, diff[0]))
     best: dict[str, Lever] = {}
@@ -365,6 +413,13 @@ def render(rows: list[Row]) -> str:
              "no cpu_time_s, the driver's wall seconds times its ranks). An SPH run's status gives its largest density "
              "error max|rho/rho0 - 1| (the weakly compressible model wants about 1 %; the core warns past the "
              "scene's checks.density_error).", ""]
+    carried = sum(r.carried for r in rows)
+    if carried:
+        lines[-2] += (f" {carried} of the {len(rows)} rows (dated in *italics*) are carried from the page's record, "
+                      "docs/validation.json: their run directories were not on the machine that wrote this page (each "
+                      "row names the commit and date of its run; `make weir-runs`, `make run-sph` and `make run-foam` "
+                      "make them again, and a run directory that is here replaces its recorded row; "
+                      "`python -m compare validation --fresh` drops them).")
     hdr = ["run", "solver", "case", "Q [l/s]", "domain (P [m])", "dx / cell [m]", "scheme", "start, inflow", "status",
            "settled head [m]", "t_settled [s]", "tail head [m] (t_end)", "band at P [m]", "settled vs band",
            "tail vs band", "measured [m] (vs)", "paper SPH [m]", "core-s", "particles", "commit", "date"]
@@ -380,7 +435,7 @@ def render(rows: list[Row]) -> str:
             f"{_f(r.tail)} ({_f(r.t_end, '.0f')} s)" if r.tail is not None else "-",
             f"{r.band[0]:.4f}-{r.band[1]:.4f}" if r.band else "-", _pct(band_error(r.head, r.band)),
             _pct(band_error(r.tail, r.band)), meas, _f(r.paper, ".3f"), _f(r.core_s, ".0f"), r.particles,
-            r.commit, r.date]) + " |")
+            r.commit, f"*{r.date}*" if r.carried else r.date]) + " |")
     lines.append("")
     lines += _render_levers(compare_levers(rows))
     lines += _render_convergence(convergence_sequences(rows))
@@ -470,6 +525,9 @@ def main_validation(argv: list[str]) -> int:
                                              "directories.")
     ap.add_argument("runs", nargs="*", type=Path, metavar="RUN", help="run directories (default: runs/sph/*, runs/foam/*)")
     ap.add_argument("-o", "--out", type=Path, default=DEFAULT_OUT, help="the page (default: docs/validation.md)")
+    ap.add_argument("--fresh", action="store_true",
+                    help="only the runs read now: do not carry the rows of the page's record (OUT with .json) "
+                         "whose run directories are not here")
     ap.add_argument("--nappe-frames", type=int, default=NAPPE_FRAMES, metavar="N",
                     help="frames of each settled window the nappes are scored on (0: no nappe table; default "
                          "%(default)s)")
@@ -489,8 +547,18 @@ def main_validation(argv: list[str]) -> int:
             bad.append(f"{p}: {exc}")
     for b in bad:
         print(f"compare validation: skipped {b}", file=sys.stderr)
+    record_path = a.out.with_suffix(RECORD_SUFFIX)
+    try:
+        record = [] if a.fresh else read_record(record_path)
+    except RunError as exc:
+        print(f"compare validation: {exc}", file=sys.stderr)
+        return 2
+    n_read = len(rows)
+    rows = merge_record(rows, record)
     if not rows:
         return 1
+    write_atomic(record_path, json.dumps({"version": RECORD_VERSION, "rows": [row_to_json(r) for r in rows]},
+                                         indent=1) + "\n")
     write_atomic(a.out, render(rows))
-    print(f"compare validation: {len(rows)} runs -> {a.out}")
+    print(f"compare validation: {n_read} runs read, {len(rows) - n_read} carried from {record_path} -> {a.out}")
     return 0

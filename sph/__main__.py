@@ -81,6 +81,10 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--from", dest="start_run", type=Path, default=None, metavar="RUN",
                    help="start from the last state of the SPH weir run RUN (same domain and discharge, any dx, "
                         "e.g. a coarse settled one) mapped onto this run's lattice (sph/remap.py)")
+    w.add_argument("--steady-after", type=float, default=None, metavar="s",
+                   help="the steady rule may hold from this time on (its t_min; default: the start's own, 6 s "
+                        "after a table start, one turnover after a warm or mapped start); the run is named "
+                        "...-after<s>")
     w.add_argument("--t-end", type=float, default=None, metavar="s", help="simulated time (default 30 s)")
     g = w.add_mutually_exclusive_group()
     g.add_argument("--until-steady", dest="steady", action="store_true", default=True,
@@ -437,10 +441,14 @@ def _fmt(v: float) -> str:
     return f"{v:g}"
 
 
-def run_name(tag: str, dx: float, domain: str, start: str | None = None, start_run: str = "") -> str:
+def run_name(tag: str, dx: float, domain: str, start: str | None = None, start_run: str = "",
+             steady_after: float = -1.0) -> str:
     """``python -m sph weir``'s default run name: tag (the Table 1 case, or Q<Q>-z<z>), spacing, domain, and
-    -warm after a warm start, -from-<run> after a start from another run's state."""
+    -warm after a warm start, -from-<run> after a start from another run's state, -after<s> where the steady
+    rule's t_min is set (weir.steady_after)."""
     suffix = {"weir_equations": "-warm", "run": f"-from-{Path(start_run).name}"}.get(start or "", "")
+    if steady_after >= 0.0:
+        suffix += f"-after{_fmt(steady_after)}"
     return f"{tag}-dx{_fmt(dx)}-{domain}{suffix}"
 
 
@@ -462,6 +470,8 @@ def _weir(a: argparse.Namespace) -> int:
         ov += start_overrides(a.start)
     if a.start_run is not None:
         ov += ['weir.start="run"', f"weir.start_run={json.dumps(str(a.start_run.resolve()))}"]
+    if a.steady_after is not None:
+        ov.append(f"weir.steady_after={a.steady_after!r}")
     if a.t_end is not None:
         ov.append(f"run.t_end={a.t_end!r}")
     ov.append(f"run.until_steady={'true' if a.steady else 'false'}")
@@ -474,7 +484,8 @@ def _weir(a: argparse.Namespace) -> int:
     c = cases_of(w).get(case, {})
     is_case = bool(case) and abs(c.get("Q", -1) - Q) < 1e-12 and abs(c.get("z", -1) - z) < 1e-12
     tag = case if is_case else f"Q{_fmt(Q)}-z{_fmt(z)}"
-    name = run_name(tag, sc["numerics"]["dx"], w["domain"], w.get("start"), w.get("start_run", ""))
+    name = run_name(tag, sc["numerics"]["dx"], w["domain"], w.get("start"), w.get("start_run", ""),
+                    float(w.get("steady_after", -1.0)))
     sc["name"] = name
     res = _scene.resolve(sc, a.scene)
     run = a.out if a.out is not None else REPO / "runs" / "sph" / name

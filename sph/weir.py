@@ -63,6 +63,7 @@ class Built:
     c0_vmax: float = 0.0   # [m/s] expected max |v| for the automatic rule
     info: dict[str, Any] = field(default_factory=dict)  # Q, q, z, level, parameters: for the CLI
     t_min: float = 0.0     # [s] the earliest the steady rule may begin (0: the scene's run.steady.t_min)
+    t_min_set: bool = False  # t_min replaces the scene's run.steady.t_min (weir.steady_after >= 0)
 
 
 def read_geo(path: str | os.PathLike, overrides: dict[str, float] | None = None,
@@ -335,7 +336,11 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     info["t_turnover"] = t_turnover
     if mapped:
         info["mapped"] = mapped
-    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min)
+    after = float(w.get("steady_after", -1.0))
+    if after >= 0.0:  # the user's t_min instead of the start's own
+        t_min = after
+    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min,
+                 t_min_set=after >= 0.0)
 
 
 def _mapped_start(run: str, scene: dict, scene_file, dx: float, q: float, origin: tuple[float, float],

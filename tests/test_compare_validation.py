@@ -1,6 +1,6 @@
 """compare.validation: the validation page scores each run against the weir-equation band at the run's own P
 (0 inside the band, the relative distance to its nearer end outside), shows the measured head beside, and
-never writes anywhere but its -o."""
+never writes anywhere but its -o and the record beside it (-o with .json)."""
 from __future__ import annotations
 
 import json
@@ -160,3 +160,33 @@ def test_a_lever_is_one_setting_off_the_usual_and_pairs_with_the_base_nearest_in
     row = next(line for line in render(rows).split("## Levers of the cost")[1].splitlines()
                if line.startswith("| cfl "))
     assert "cfl: 0.2 -> 0.3" in row and "1.40x" in row and "-0.7 %" in row
+
+
+def test_the_record_carries_the_rows_of_runs_that_are_not_here(tmp_path):
+    """The page's record (OUT.json) keeps every row: a later page made from other run directories carries the
+    rows of the runs it did not read (marked), a run directory that is here replaces its recorded row, --fresh
+    drops the carried ones, and a record it cannot read stops it before it writes anything."""
+    a = write_sph_run(tmp_path / "runs" / "B1-dx0.04-trim", h=0.38, dx=0.04, Q=0.089, times=(9.0,), P=2.0)
+    b = write_sph_run(tmp_path / "runs" / "A2-dx0.04-trim", h=0.55, dx=0.04, Q=0.156, times=(9.0,), P=2.0)
+    out = tmp_path / "docs" / "validation.md"
+    assert main_validation([str(a), "-o", str(out), "--nappe-frames", "0"]) == 0
+    record = json.loads(out.with_suffix(".json").read_text())
+    assert [r["run"] for r in record["rows"]] == ["B1-dx0.04-trim"]
+    assert main_validation([str(b), "-o", str(out), "--nappe-frames", "0"]) == 0
+    page = out.read_text()
+    rows = {ln.split(" | ")[0].lstrip("| "): ln for ln in page.splitlines() if ln.startswith("| ") and "dx0.04" in ln}
+    assert set(rows) >= {"B1-dx0.04-trim", "A2-dx0.04-trim"}
+    assert "1 of the 2 rows" in page and rows["B1-dx0.04-trim"].rstrip(" |").endswith("*")  # carried: italic date
+    assert not rows["A2-dx0.04-trim"].rstrip(" |").endswith("*")
+    from compare.validation import read_record
+    carried = {r.run: r for r in read_record(out.with_suffix(".json"))}
+    assert carried["B1-dx0.04-trim"].head == pytest.approx(read_row(a, nappe_frames=0).head)
+    assert carried["B1-dx0.04-trim"].family == read_row(a, nappe_frames=0).family  # sequences still form
+    assert main_validation([str(a), str(b), "-o", str(out), "--nappe-frames", "0"]) == 0
+    assert "rows (dated in" not in out.read_text()  # both here: nothing carried
+    assert main_validation([str(b), "-o", str(out), "--nappe-frames", "0", "--fresh"]) == 0
+    assert "B1-dx0.04-trim" not in out.read_text()
+    out.with_suffix(".json").write_text('{"version": 99, "rows": []}')
+    before = out.read_text()
+    assert main_validation([str(a), "-o", str(out), "--nappe-frames", "0"]) == 2
+    assert out.read_text() == before

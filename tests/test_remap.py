@@ -124,3 +124,23 @@ def test_the_weir_maps_a_run_onto_its_lattice_where_the_scene_holds_water(tmp_pa
     assert b.info["mapped"]["n_old"] == 17 and b.t_min == pytest.approx(b.info["t_turnover"])
     res = _scene.resolve(sc, ROOT / "sph" / "scenes" / "weir.toml")
     assert res["run"]["steady"]["t_min"] == pytest.approx(b.info["t_turnover"])  # the rule waits one turnover
+    # weir.steady_after sets the rule's t_min itself, below the start's own (and the run's name says so)
+    sc = _scene.load(ROOT / "sph" / "scenes" / "weir.toml",
+                     ['weir.case="A2"', "numerics.dx=0.02", 'weir.start="run"', f"weir.start_run={json.dumps(str(run))}",
+                      "weir.steady_after=1.5"])
+    assert _scene.resolve(sc, ROOT / "sph" / "scenes" / "weir.toml")["run"]["steady"]["t_min"] == pytest.approx(1.5)
+
+
+def test_steady_after_sets_the_rule_of_a_table_start_and_names_the_run():
+    from sph import scene as _scene
+    from sph.__main__ import run_name
+    scene = ROOT / "sph" / "scenes" / "weir.toml"
+    base = ['weir.case="A2"', "numerics.dx=0.04"]
+    t_own = _scene.resolve(_scene.load(scene, base), scene)["run"]["steady"]["t_min"]
+    assert t_own == pytest.approx(6.0)  # the scene's (weirlab.settle.RULE)
+    res = _scene.resolve(_scene.load(scene, base + ["weir.steady_after=0"]), scene)
+    assert res["run"]["steady"]["t_min"] == 0.0
+    with pytest.raises(_scene.SceneError, match="weir.steady_after"):
+        _scene.load(scene, base + ["weir.steady_after=-2"])
+    assert run_name("A2", 0.01, "trim", "run", "/x/A2-dx0.02-trim", 0.0) == "A2-dx0.01-trim-from-A2-dx0.02-trim-after0"
+    assert run_name("A2", 0.02, "trim") == "A2-dx0.02-trim"
