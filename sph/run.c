@@ -580,8 +580,9 @@ static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *
     }
     const double wall = omp_get_wtime() - w0;
     const double cpu = cpu_prev + (double)(clock() - cpu0) / CLOCKS_PER_SEC;
-    /* with --checkpoint-steps the final state is checkpointed too (a test compares it with a resumed run) */
-    if (opt->checkpoint_steps > 0 && (!strcmp(status, "completed") || !strcmp(status, "steady"))) {
+    /* the final state of a settled or completed run is checkpointed too: --resume --past-steady (or a later
+     * t_end) goes on from where the run stopped, not from the last periodic checkpoint */
+    if (!strcmp(status, "completed") || !strcmp(status, "steady")) {
         rsp->wall = wall, rsp->cpu = cpu;
         if (checkpoint_write(dir, s, rsp, scene_hash, path, (int)sizeof path) != 0) {
             io_fail(s, path, errno);

@@ -372,12 +372,15 @@ def test_a_settled_run_goes_on_past_its_steady_stop_with_past_steady(tmp_path: P
     sc["run"]["t_end"] = 1.0
     sc["run"]["steady"].update({"window": 0.1, "tol": 10.0, "t_min": 0.2})  # met at once after t_min
     d = write_scene(tmp_path, sc)
-    r = core(d, "--checkpoint-steps", "100")
+    r = core(d)  # no periodic checkpoint: the stop itself is checkpointed
     assert r.returncode == 0, r.stderr
     first = json.loads((d / "summary.json").read_text())
     assert first["status"] == "steady" and first["t"] < 0.6 * sc["run"]["t_end"]
+    rows_at_stop = (d / "probes.csv").read_text().splitlines()
     r = core(d, "--checkpoint-steps", "100", "--resume", "--past-steady")
     assert r.returncode == 0, r.stderr
+    assert f"step {first['steps']}" in r.stderr or f"step {first['steps']}" in (d / "log.txt").read_text()
+    assert (d / "probes.csv").read_text().splitlines()[:len(rows_at_stop)] == rows_at_stop  # from the stop on
     on = json.loads((d / "summary.json").read_text())
     assert on["status"] == "completed" and on["t"] >= sc["run"]["t_end"] - 1e-9
     assert on["run"]["until_steady"] is False and on["resumed"]["times"] == 1
