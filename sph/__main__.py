@@ -334,6 +334,7 @@ def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: 
     if not core.is_file():
         raise SceneError(scene_path, "-", "the SPH core is not built: run make build/sph", str(core))
     _scene.check_limits(res, scene_path, threads)  # the memory per particle grows with the threads
+    text = None if resume else _scene.scene_text(res)  # a scene larger than the core reads fails here, first
     if len(os.fsencode(str(run / "scene.json"))) > MAX_SCENE_PATH:
         raise RunDirError(f"{run}: -o: the path is longer than the core accepts ({MAX_SCENE_PATH} bytes with "
                           "/scene.json)")
@@ -345,7 +346,7 @@ def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: 
         if did == "replaced" and not silent:
             print(f"sph: replacing the earlier SPH run in {run} (--force)", file=sys.stderr)
         try:
-            _scene.write_json(res, run / "scene.json")
+            rundir.write_atomic(run / "scene.json", text)
         except OSError:
             if did == "created" and not any(p for p in run.iterdir()):
                 run.rmdir()  # the directory this call made

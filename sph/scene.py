@@ -979,8 +979,26 @@ def _auto_domain(fluid, walls, inlets, outlets, num) -> list[float]:
             max(p[0] for p in pts) + m, max(p[1] for p in pts) + m]
 
 
+CORE_SCENE_BYTES = int(CORE_LIMITS["SPH_MAX_SCENE_BYTES"])  # the largest scene.json the core reads
+
+
+def scene_text(resolved: dict) -> str:
+    """scene.json's text: indented; compact where the indented text is larger than the core reads (a start
+    mapped from another run holds one region per particle). SceneError if even the compact text is."""
+    text = json.dumps(resolved, indent=2, allow_nan=False) + "\n"
+    if len(text.encode()) > CORE_SCENE_BYTES:
+        text = json.dumps(resolved, separators=(",", ":"), allow_nan=False) + "\n"
+    if len(text.encode()) > CORE_SCENE_BYTES:
+        raise SceneError(Path(resolved.get("source") or "scene.json"), "fluid",
+                         f"the resolved scene.json ({len(resolved.get('fluid', []))} fluid regions) is "
+                         f"{len(text.encode()) / 2**20:.1f} MiB, more than the core reads "
+                         f"({CORE_SCENE_BYTES // 2**20} MiB): fewer regions (a coarser dx for a start mapped "
+                         "from another run)", len(text.encode()))
+    return text
+
+
 def write_json(resolved: dict, path: str | os.PathLike) -> None:
-    """Write ``scene.json`` atomically (weirlab.rundir.write_atomic: a temporary file, flushed to disk, renamed
-    into place); strict JSON (a non-finite number is a bug: ValueError). On a write error (OSError) nothing is
-    left behind."""
-    write_atomic(Path(path), json.dumps(resolved, indent=2, allow_nan=False) + "\n")
+    """Write ``scene.json`` (scene_text) atomically (weirlab.rundir.write_atomic: a temporary file, flushed to
+    disk, renamed into place); strict JSON (a non-finite number is a bug: ValueError). On a write error
+    (OSError) or a scene too large for the core (SceneError) nothing is left behind."""
+    write_atomic(Path(path), scene_text(resolved))

@@ -385,3 +385,23 @@ def test_the_generic_scene_does_not_import_the_weir():
     assert not any(i.split(":")[0] in (".weir", "sph.weir") or i.endswith(":weir") or ",weir" in i
                    for i in imports("scene.py")), imports("scene.py")
     assert not any(i.startswith(".") or i.startswith("sph") for i in imports("schema.py")), imports("schema.py")
+
+
+def test_a_scene_larger_than_the_core_reads_is_written_compact_or_refused_before_any_run_dir(tmp_path, monkeypatch):
+    """scene.json is indented; where that is more than the core reads (SPH_MAX_SCENE_BYTES: a start mapped
+    from another run holds one region per particle) it is written compact, and where even that is too large
+    the front end refuses it, naming the size, before it creates the run directory."""
+    from sph import scene as _scene
+    from sph.__main__ import execute
+    res = _scene.resolve(_scene.load(REPO / "sph" / "scenes" / "dambreak.toml", []), REPO / "sph" / "scenes" / "dambreak.toml")
+    indented = json.dumps(res, indent=2) + "\n"
+    compact = json.dumps(res, separators=(",", ":")) + "\n"
+    assert _scene.scene_text(res) == indented
+    monkeypatch.setattr(_scene, "CORE_SCENE_BYTES", len(compact) + 1)
+    assert _scene.scene_text(res) == compact and json.loads(compact) == res
+    monkeypatch.setattr(_scene, "CORE_SCENE_BYTES", len(compact) - 1)
+    with pytest.raises(_scene.SceneError, match="more than the core reads"):
+        _scene.scene_text(res)
+    with pytest.raises(_scene.SceneError, match="more than the core reads"):
+        execute(res, tmp_path / "run", threads=1, silent=True)
+    assert not (tmp_path / "run").exists()
