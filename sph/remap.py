@@ -22,7 +22,8 @@ import numpy as np
 
 from weirlab.readers import MAPPED_REGION_PREFIX, parse_pvd
 
-CHUNK = 512  # new particles per block of the brute-force neighbour search (memory ~ CHUNK x old particles)
+CHUNK = 512  # new particles per block of the neighbour search (memory ~ CHUNK x old particles near the block)
+TILE_H = 8.0  # the lattice is searched in square tiles of TILE_H old smoothing lengths (at least 4 new dx)
 
 
 class RemapError(ValueError):
@@ -97,21 +98,39 @@ def map_run(run: str | Path, dx: float, origin: tuple[float, float], box: tuple[
     keep = np.asarray(allowed(cx, cy), dtype=bool)
     cx, cy = cx[keep], cy[keep]
     r_keep2 = 0.5 * dx_old ** 2  # (dx_old / sqrt 2)^2: the old particle's square
-    out = {k: [] for k in ("x", "y", "vx", "vy", "p")}
-    for a in range(0, len(cx), CHUNK):
-        bx, by = cx[a:a + CHUNK], cy[a:a + CHUNK]
-        d2 = (bx[:, None] - pts[None, :, 0]) ** 2 + (by[:, None] - pts[None, :, 1]) ** 2
-        wet = d2.min(axis=1) <= r_keep2
-        if not wet.any():
-            continue
-        d2 = d2[wet]
-        w = wendland_c2(np.sqrt(d2) / h_old)
-        sw = w.sum(axis=1)
-        out["x"].append(bx[wet])
-        out["y"].append(by[wet])
-        out["vx"].append(w @ vel[:, 0] / sw)
-        out["vy"].append(w @ vel[:, 1] / sw)
-        out["p"].append(w @ pre / sw)
+    reach = 2.0 * h_old  # the kernel's support: every old particle that counts lies within it
+    n = len(cx)
+    vals = {k: np.full(n, np.nan) for k in ("vx", "vy", "p")}
+    wet_all = np.zeros(n, dtype=bool)
+    # the lattice points in square tiles; each tile against the old particles within reach of it only
+    tile = max(TILE_H * h_old, 4.0 * dx)
+    ti = np.floor((cx - cx.min()) / tile).astype(np.int64) if n else np.zeros(0, np.int64)
+    tj = np.floor((cy - cy.min()) / tile).astype(np.int64) if n else np.zeros(0, np.int64)
+    key = ti * (int(tj.max(initial=0)) + 1) + tj
+    order = np.argsort(key, kind="stable")
+    bounds = np.flatnonzero(np.diff(key[order])) + 1
+    for grp in np.split(order, bounds) if n else []:
+        for a in range(0, len(grp), CHUNK):
+            idx = grp[a:a + CHUNK]
+            bx, by = cx[idx], cy[idx]
+            near = ((pts[:, 0] >= bx.min() - reach) & (pts[:, 0] <= bx.max() + reach)
+                    & (pts[:, 1] >= by.min() - reach) & (pts[:, 1] <= by.max() + reach))
+            if not near.any():
+                continue
+            q, qv, qp = pts[near], vel[near], pre[near]
+            d2 = (bx[:, None] - q[None, :, 0]) ** 2 + (by[:, None] - q[None, :, 1]) ** 2
+            wet = d2.min(axis=1) <= r_keep2
+            if not wet.any():
+                continue
+            w = wendland_c2(np.sqrt(d2[wet]) / h_old)
+            sw = w.sum(axis=1)
+            at = idx[wet]
+            wet_all[at] = True
+            vals["vx"][at] = w @ qv[:, 0] / sw
+            vals["vy"][at] = w @ qv[:, 1] / sw
+            vals["p"][at] = w @ qp / sw
+    out = {"x": [cx[wet_all]] if wet_all.any() else [], "y": [cy[wet_all]],
+           **{k: [v[wet_all]] for k, v in vals.items()}}
     if not out["x"]:
         raise RemapError(f"{snap}: no lattice point of dx = {dx:g} m lies in its water")
     cat = {k: np.concatenate(v) for k, v in out.items()}

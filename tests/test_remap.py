@@ -144,3 +144,41 @@ def test_steady_after_sets_the_rule_of_a_table_start_and_names_the_run():
         _scene.load(scene, base + ["weir.steady_after=-2"])
     assert run_name("A2", 0.01, "trim", "run", "/x/A2-dx0.02-trim", 0.0) == "A2-dx0.01-trim-from-A2-dx0.02-trim-after0"
     assert run_name("A2", 0.02, "trim") == "A2-dx0.02-trim"
+
+
+def test_the_tiled_neighbour_search_gives_the_brute_force_averages(tmp_path):
+    """map_run searches the old particles tile by tile; against the sum over every old particle (brute force)
+    on a jittered block with varying velocity and pressure, mapped onto a lattice whose tiles cut it."""
+    import pyvista as pv
+    from sph import remap
+    from sph.remap import map_run, wendland_c2
+    dx0 = 0.04
+    run = fake_run(tmp_path / "coarse", dx0, 30, 12)
+    snap = run / "snapshots" / "particles_000001.vtp"
+    m = pv.read(snap)
+    rng = np.random.default_rng(7)
+    pts = np.array(m.points)
+    pts[:, :2] += rng.uniform(-0.3, 0.3, (len(pts), 2)) * dx0
+    m.points = pts
+    m.point_data["velocity"] = np.column_stack([np.sin(pts[:, 0] * 7), np.cos(pts[:, 1] * 5), 0 * pts[:, 0]])
+    m.point_data["pressure"] = 1e3 * (1 + pts[:, 0] * pts[:, 1])
+    m.save(snap)
+    fl = np.asarray(m.point_data["kind"]) == 0
+    old, vel, pre = pts[fl, :2], np.asarray(m.point_data["velocity"])[fl], np.asarray(m.point_data["pressure"])[fl]
+    old_tile = remap.TILE_H
+    try:
+        remap.TILE_H = 2.0  # tiles of 2 h_old (the 4 dx floor: 0.08 m) cut the 1.2 m block many times
+        got = map_run(run, 0.02, (0.0, 0.0), (-1.0, -1.0, 2.0, 2.0), lambda x, y: np.ones_like(x, dtype=bool))
+    finally:
+        remap.TILE_H = old_tile
+    h = 1.3 * dx0
+    d2 = (got.x[:, None] - old[None, :, 0]) ** 2 + (got.y[:, None] - old[None, :, 1]) ** 2
+    assert np.all(d2.min(axis=1) <= 0.5 * dx0 ** 2)
+    w = wendland_c2(np.sqrt(d2) / h)
+    assert np.allclose(got.vx, w @ vel[:, 0] / w.sum(axis=1), rtol=0, atol=1e-12)
+    assert np.allclose(got.vy, w @ vel[:, 1] / w.sum(axis=1), rtol=0, atol=1e-12)
+    assert np.allclose(got.p, w @ pre / w.sum(axis=1), rtol=1e-12, atol=0)
+    gx, gy = np.meshgrid((np.arange(-5, 70) + 0.5) * 0.02, (np.arange(-5, 35) + 0.5) * 0.02)
+    lx, ly = gx.ravel(), gy.ravel()
+    wet = ((lx[:, None] - old[None, :, 0]) ** 2 + (ly[:, None] - old[None, :, 1]) ** 2).min(axis=1) <= 0.5 * dx0 ** 2
+    assert len(got.x) == wet.sum()  # every wet lattice point, none twice
