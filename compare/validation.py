@@ -116,6 +116,12 @@ def read_record(path: Path) -> list[Row]:
         raise RunError(f"{path}: not a validation record this version reads ({exc}); move it away or use --fresh")
 
 
+def record_text(rows: list[Row]) -> str:
+    """the record's JSON, one row per line (a new run changes one line of it)"""
+    body = ",\n".join(json.dumps(row_to_json(r), sort_keys=True) for r in rows)
+    return f'{{"version": {RECORD_VERSION}, "rows": [\n{body}\n]}}\n'
+
+
 def merge_record(rows: list[Row], record: list[Row]) -> list[Row]:
     """The rows read from run directories, and the record's rows of every run not among them (by solver and
     run name): a run directory that is here replaces its recorded row."""
@@ -557,8 +563,7 @@ def main_validation(argv: list[str]) -> int:
     rows = merge_record(rows, record)
     if not rows:
         return 1
-    write_atomic(record_path, json.dumps({"version": RECORD_VERSION, "rows": [row_to_json(r) for r in rows]},
-                                         indent=1) + "\n")
+    write_atomic(record_path, record_text(rows))
     write_atomic(a.out, render(rows))
     print(f"compare validation: {n_read} runs read, {len(rows) - n_read} carried from {record_path} -> {a.out}")
     return 0
