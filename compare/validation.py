@@ -97,7 +97,8 @@ def row_from_json(d: dict) -> Row:
     unknown = set(d) - set(Row.__dataclass_fields__)
     if unknown:
         raise ValueError(f"unknown row fields {sorted(unknown)}")
-    d["family"] = tuple(tuple(kv) for kv in d.get("family") or ())
+    d["family"] = (sph_family(d["settings"], d.get("level")) if d.get("settings") is not None
+                   else tuple(tuple(kv) for kv in d.get("family") or ()))
     if d.get("band") is not None:
         d["band"] = tuple(d["band"])
     return Row(**{**d, "carried": True})
@@ -216,7 +217,7 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
             nappe = {"error": str(exc)}
     settings = _settings(num, P, start, s) if run.solver == "sph" else None
     if settings is not None:
-        family = tuple(sorted((k, repr(v)) for k, v in {**settings, "level": level}.items()))
+        family = sph_family(settings, level)
     return Row(run.name, "SPH" if run.solver == "sph" else "VOF", _case(run.name, run.Q), run.Q, P, domain,
                run.resolution, scheme, start, _status(s), st.mean if st.settled else None,
                st.t_settled if st.settled else None, t_end, tail,
@@ -225,6 +226,12 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
                core_s, particles, str(s.get("git_commit", "?"))[:10], date, mesh, nappe,
                settings, (s.get("health") or {}).get("rho_err_max") if run.solver == "sph" else None, mtime, family,
                level)
+
+
+def sph_family(settings: dict, level: float | None) -> tuple:
+    """An SPH run's settings but its resolution and its thread count (which change the cost, not the model),
+    and its table start's level: the runs of one family form a convergence sequence."""
+    return tuple(sorted((k, repr(v)) for k, v in {**settings, "level": level}.items() if k != "threads"))
 
 
 LEVER_KEYS = ("preset", "kernel", "viscosity", "boundary", "density", "integrator", "cfl", "h_over_dx")
