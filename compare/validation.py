@@ -371,7 +371,7 @@ def start_memory(rows: list[Row]) -> list[list[Row]]:
     for r in rows:
         if r.settings is None or r.head is None or r.Q is None:
             continue
-        rest = tuple(sorted((k, repr(v)) for k, v in r.settings.items() if k != "start"))
+        rest = tuple(sorted((k, repr(v)) for k, v in r.settings.items() if k not in ("start", "threads")))
         g = groups.setdefault((round(r.Q, 6), round(r.resolution, 9), rest), {})
         _keep_newest(g, (r.settings["start"], -1.0 if r.level is None else r.level), r)
     out = [[g[k] for k in sorted(g)] for g in groups.values() if len(g) >= 2]
