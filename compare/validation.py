@@ -86,8 +86,12 @@ RECORD_VERSION = 1
 
 
 def row_to_json(r: Row) -> dict:
+    """a row of the record: every field but carried, and but an SPH row's family (its settings give it)"""
     d = {k: getattr(r, k) for k in Row.__dataclass_fields__ if k != "carried"}
-    d["family"] = [list(kv) for kv in r.family]
+    if r.settings is not None:
+        del d["family"]
+    else:
+        d["family"] = [list(kv) for kv in r.family]
     return d
 
 
@@ -228,10 +232,16 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
                level)
 
 
+def _model(settings: dict, *leave_out: str) -> tuple:
+    """An SPH run's settings but its thread count (which changes the cost, not the model) and leave_out, as a
+    hashable key"""
+    return tuple(sorted((k, repr(v)) for k, v in settings.items() if k != "threads" and k not in leave_out))
+
+
 def sph_family(settings: dict, level: float | None) -> tuple:
-    """An SPH run's settings but its resolution and its thread count (which change the cost, not the model),
-    and its table start's level: the runs of one family form a convergence sequence."""
-    return tuple(sorted((k, repr(v)) for k, v in {**settings, "level": level}.items() if k != "threads"))
+    """An SPH run's model settings and its table start's level (every setting but the resolution): the runs of
+    one family form a convergence sequence."""
+    return _model({**settings, "level": level})
 
 
 LEVER_KEYS = ("preset", "kernel", "viscosity", "boundary", "density", "integrator", "cfl", "h_over_dx")
@@ -371,7 +381,7 @@ def start_memory(rows: list[Row]) -> list[list[Row]]:
     for r in rows:
         if r.settings is None or r.head is None or r.Q is None:
             continue
-        rest = tuple(sorted((k, repr(v)) for k, v in r.settings.items() if k not in ("start", "threads")))
+        rest = _model(r.settings, "start")
         g = groups.setdefault((round(r.Q, 6), round(r.resolution, 9), rest), {})
         _keep_newest(g, (r.settings["start"], -1.0 if r.level is None else r.level), r)
     out = [[g[k] for k in sorted(g)] for g in groups.values() if len(g) >= 2]

@@ -97,19 +97,22 @@ def map_run(run: str | Path, dx: float, origin: tuple[float, float], box: tuple[
     cx, cy = gx.ravel(), gy.ravel()
     keep = np.asarray(allowed(cx, cy), dtype=bool)
     cx, cy = cx[keep], cy[keep]
+    n = len(cx)
+    dry = f"{snap}: no lattice point of dx = {dx:g} m lies in its water"
+    if not n:
+        raise RemapError(dry)
     r_keep2 = 0.5 * dx_old ** 2  # (dx_old / sqrt 2)^2: the old particle's square
     reach = 2.0 * h_old  # the kernel's support: every old particle that counts lies within it
-    n = len(cx)
     vals = {k: np.full(n, np.nan) for k in ("vx", "vy", "p")}
     wet_all = np.zeros(n, dtype=bool)
     # the lattice points in square tiles; each tile against the old particles within reach of it only
     tile = max(TILE_H * h_old, 4.0 * dx)
-    ti = np.floor((cx - cx.min()) / tile).astype(np.int64) if n else np.zeros(0, np.int64)
-    tj = np.floor((cy - cy.min()) / tile).astype(np.int64) if n else np.zeros(0, np.int64)
-    key = ti * (int(tj.max(initial=0)) + 1) + tj
+    ti = np.floor((cx - cx.min()) / tile).astype(np.int64)
+    tj = np.floor((cy - cy.min()) / tile).astype(np.int64)
+    key = ti * (int(tj.max()) + 1) + tj
     order = np.argsort(key, kind="stable")
     bounds = np.flatnonzero(np.diff(key[order])) + 1
-    for grp in np.split(order, bounds) if n else []:
+    for grp in np.split(order, bounds):
         for a in range(0, len(grp), CHUNK):
             idx = grp[a:a + CHUNK]
             bx, by = cx[idx], cy[idx]
@@ -129,12 +132,10 @@ def map_run(run: str | Path, dx: float, origin: tuple[float, float], box: tuple[
             vals["vx"][at] = w @ qv[:, 0] / sw
             vals["vy"][at] = w @ qv[:, 1] / sw
             vals["p"][at] = w @ qp / sw
-    out = {"x": [cx[wet_all]] if wet_all.any() else [], "y": [cy[wet_all]],
-           **{k: [v[wet_all]] for k, v in vals.items()}}
-    if not out["x"]:
-        raise RemapError(f"{snap}: no lattice point of dx = {dx:g} m lies in its water")
-    cat = {k: np.concatenate(v) for k, v in out.items()}
-    return Mapped(cat["x"], cat["y"], cat["vx"], cat["vy"], cat["p"], t, dx_old, len(pts), snap)
+    if not wet_all.any():
+        raise RemapError(dry)
+    return Mapped(cx[wet_all], cy[wet_all], vals["vx"][wet_all], vals["vy"][wet_all], vals["p"][wet_all], t, dx_old,
+                  len(pts), snap)
 
 
 def as_fluid_regions(m: Mapped, dx: float, rho0: float, g: float, digits: int = 9) -> list[dict]:

@@ -598,11 +598,8 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
             s["physics"]["c0"] = geo.c0
         if geo.c0_vmax and not s["physics"].get("c0_vmax"):
             s["physics"]["c0_vmax"] = geo.c0_vmax
-        if getattr(geo, "t_min_set", False):  # the scene asks for this t_min itself (weir.steady_after)
+        if geo.t_min is not None:  # the scene's start (or its user) sets when the steady rule may hold
             s.setdefault("run", {}).setdefault("steady", {})["t_min"] = geo.t_min
-        elif geo.t_min > 0.0:  # the scene's start needs the steady rule to wait longer
-            st = s.setdefault("run", {}).setdefault("steady", {})
-            st["t_min"] = max(float(st.get("t_min", 0.0)), geo.t_min)
         domain = s.get("domain") or geo.domain
     else:
         fluid = []

@@ -62,8 +62,7 @@ class Built:
     c0: float = 0.0        # [m/s] explicit speed of sound (0: the core's automatic rule)
     c0_vmax: float = 0.0   # [m/s] expected max |v| for the automatic rule
     info: dict[str, Any] = field(default_factory=dict)  # Q, q, z, level, parameters: for the CLI
-    t_min: float = 0.0     # [s] the earliest the steady rule may begin (0: the scene's run.steady.t_min)
-    t_min_set: bool = False  # t_min replaces the scene's run.steady.t_min (weir.steady_after >= 0)
+    t_min: float | None = None  # [s] the steady rule's t_min this scene needs (None: the scene's run.steady.t_min)
 
 
 def read_geo(path: str | os.PathLike, overrides: dict[str, float] | None = None,
@@ -267,7 +266,7 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         raise SceneError(scene_file, "weir.start_run", "start = \"run\" needs the run to start from", "")
     # [s] L (P + h) / q at the weir equations' head: the time the reservoir's water takes to be replaced once
     t_turnover = (x_face - x_in) * (weir_equation_head(q, prm["P"], g) - y_floor) / q
-    t_min = 0.0
+    t_min = None
     mapped: dict = {}
     x_right = max(p[0] for segs in geo.curves.values() for s in segs for p in s)
     if start == "weir_equations":
@@ -276,14 +275,14 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         # the approach flow the warm start sets (uniform) is not the developed one: the head stands on a
         # plateau below the steady head until the reservoir's water has been replaced once, which the 2 s
         # windows of the steady rule cannot see (sph/WEIR.md): the rule begins after that turnover
-        t_min = t_turnover
+        t_min = max(scene["run"]["steady"]["t_min"], t_turnover)
     elif start == "run":
         fluid, mapped = _mapped_start(w["start_run"], scene, scene_file, dx, q, (x_in, y_floor),
                                       [x_in, min(y_down, y_floor), x_right, y_top], x_face,
                                       max(p[0] for p in plate), h, g)
         level = mapped["level"]  # the level beside the inlet (the inflow buffer's initial free surface)
         # the head keeps the old run's memory for about one turnover too (sph/WEIR.md, "Start"): the rule waits
-        t_min = t_turnover
+        t_min = max(scene["run"]["steady"]["t_min"], t_turnover)
     else:
         fluid = [{"name": "reservoir",
                   "polygon": [[x_in, y_floor], [x_face, y_floor], [x_face, level], [x_in, level]],
@@ -336,11 +335,9 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     info["t_turnover"] = t_turnover
     if mapped:
         info["mapped"] = mapped
-    after = float(w.get("steady_after", -1.0))
-    if after >= 0.0:  # the user's t_min instead of the start's own
-        t_min = after
-    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min,
-                 t_min_set=after >= 0.0)
+    if w["steady_after"] >= 0.0:  # the user's t_min instead of the start's own
+        t_min = w["steady_after"]
+    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min)
 
 
 def _mapped_start(run: str, scene: dict, scene_file, dx: float, q: float, origin: tuple[float, float],
