@@ -18,6 +18,7 @@ import json
 import math
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -108,6 +109,9 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--threads", type=_threads, nargs="+", default=[1, 2])
     b.add_argument("--schemes", nargs="+", default=None, metavar="NAME",
                    help="schemes to compare (default: all of " + ", ".join(BENCH_SCHEMES) + ")")
+    b.add_argument("--repeat", type=_steps, default=3, metavar="N",
+                   help="runs of each case, interleaved with the others' (default %(default)s): the fastest counts, "
+                        "as in timeit (the slower ones measure the other jobs on a shared machine)")
     b.add_argument("--baseline", type=Path, metavar="CORE",
                    help="another build of the core (e.g. an older commit's build/sph): each run is made with it "
                         "too, just before this core's, and the speed of this core against it is printed")
@@ -333,7 +337,7 @@ def execute(res: dict, run: Path, threads: int = 2, quiet: bool = False, extra: 
     core = core or CORE
     if not core.is_file():
         raise SceneError(scene_path, "-", "the SPH core is not built: run make build/sph", str(core))
-    _scene.check_limits(res, scene_path, threads)  # the memory per particle grows with the threads
+    _scene.check_limits(res, scene_path)
     text = None if resume else _scene.scene_text(res)  # a scene larger than the core reads fails here, first
     if len(os.fsencode(str(run / "scene.json"))) > MAX_SCENE_PATH:
         raise RunDirError(f"{run}: -o: the path is longer than the core accepts ({MAX_SCENE_PATH} bytes with "
@@ -627,22 +631,31 @@ def _bench(a: argparse.Namespace) -> int:
     with tempfile.TemporaryDirectory(prefix="sph-bench-") as tmp:
         for what, scene, dx, ov in jobs:
             for sc in schemes:
+                best: dict[tuple, dict] = {}
+                for rep in range(a.repeat):  # each thread count and core in turn, a.repeat times
+                    for th in a.threads:
+                        for cname, core in cores:  # the baseline just before this core: the same machine state
+                            run = Path(tmp) / f"{what.replace(' ', '_')}-dx{_fmt(dx)}-{sc}-t{th}-{cname}-{rep}"
+                            steps = a.steps if scene == BENCH_SCENE else a.weir_steps
+                            r = _bench_one(scene, ov + BENCH_SCHEMES[sc], run, th, steps, core)
+                            if r is None:
+                                print(f"sph bench: the core failed: {what} dx = {dx}, {sc}, {th} threads ({core})",
+                                      file=sys.stderr)
+                                return 1
+                            shutil.rmtree(run, ignore_errors=True)
+                            if (th, cname) not in best or r["wall"] < best[(th, cname)]["wall"]:
+                                best[(th, cname)] = r
                 for th in a.threads:
-                    for cname, core in cores:  # the baseline just before this core: the same machine state
-                        run = Path(tmp) / f"{what.replace(' ', '_')}-dx{_fmt(dx)}-{sc}-t{th}-{cname}"
-                        steps = a.steps if scene == BENCH_SCENE else a.weir_steps
-                        r = _bench_one(scene, ov + BENCH_SCHEMES[sc], run, th, steps, core)
-                        if r is None:
-                            print(f"sph bench: the core failed: {what} dx = {dx}, {sc}, {th} threads ({core})",
-                                  file=sys.stderr)
-                            return 1
-                        rows.append({"what": what, "dx": dx, "scheme_name": sc, "threads": th, "core": cname, **r})
+                    for cname, _ in cores:
+                        rows.append({"what": what, "dx": dx, "scheme_name": sc, "threads": th, "core": cname,
+                                     **best[(th, cname)]})
     if a.baseline:
         print(f"baseline core: {a.baseline.resolve()}; this core: {CORE}")
     base_rows = [r for r in rows if r["core"] == "baseline"]
     rows = [r for r in rows if r["core"] == "this"]
     print(f"SPH bench: dam break (tank 4 m x 3 m, column 1 m x 2 m, {a.steps} steps)"
-          + (f" and the weir (A2, trimmed, {a.weir_steps} steps)" if a.weir_dx else ""))
+          + (f" and the weir (A2, trimmed, {a.weir_steps} steps)" if a.weir_dx else "")
+          + f"; the fastest of {a.repeat} interleaved runs of each")
     for sc in schemes:
         ex = next(r for r in rows if r["scheme_name"] == sc)
         print(f"  {sc}: {ex['scheme']}")

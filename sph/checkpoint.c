@@ -1,6 +1,6 @@
 /* checkpoint.c: binary checkpoint of a running simulation, and its restore (`build/sph RUN/scene.json
  * --resume`). It holds everything the next step depends on, in the core's own order and precision, so a
- * resumed run on the same thread count continues bit for bit: every particle array (in memory order, with
+ * resumed run continues bit for bit, on any thread count (the core's results do not depend on it): every particle array (in memory order, with
  * ids, kinds and inlet indices), the cell list of the last build (the diagnostics use it), each inlet's
  * level and follow_level state, the counters, dt and its range, the health checks' state, the next probe and snapshot times, the
  * snapshot list, the steady probe's series and the length of probes.csv.
@@ -349,8 +349,5 @@ int checkpoint_read(const char *dir, Sim *s, RunState *rs, uint64_t scene_hash, 
     rs->next_snap = F[F_NEXT_SNAP], rs->next_probe = F[F_NEXT_PROBE], rs->wall = F[F_WALL], rs->cpu = F[F_CPU];
     rs->st.t_settled = F[F_TSET], rs->st.w0 = F[F_W0], rs->st.w1 = F[F_W1], rs->st.mean = F[F_MEAN];
     rs->st.std = F[F_STD];
-    if (I[I_THREADS] != s->threads)
-        logmsg(s, "sph: note: the checkpoint was written with %lld threads, this run has %d: it continues, but "
-                  "not bit for bit\n", (long long)I[I_THREADS], s->threads);
     return 0;
 }

@@ -116,6 +116,36 @@ ForceFn forces_loop_fn(KernelKind kern, ViscKind visc, BoundaryKind bnd, Density
     return NULL;
 }
 
+/* The chunks of the symmetric loop (forces_pairs.h): chunk c holds [chunk[c], chunk[c + 1]), and every j of
+ * the half stencil of an i in chunk c lies in chunk c or c + 1. The half stencil of a particle in cell q ends
+ * at start[q + nx + 2], which grows with i (the particles are sorted by cell), so it is enough that chunk
+ * c + 1 reaches the end of the stencil of chunk c's last particle: each chunk is about one row of cells.
+ * O(number of chunks) per force evaluation. */
+#define FL_CHUNK_MIN 32 /* particles [-]: the smallest chunk */
+void forces_chunks(Sim *s)
+{
+    const int n = s->P.n, nx = s->cl.nx;
+    const int *cell = s->P.cell, *start = s->cl.start;
+    const int need = n / FL_CHUNK_MIN + 2;
+    if (s->chunk_cap < need) {
+        free(s->chunk);
+        s->chunk = sph_alloc(sizeof(int) * (size_t)(need + 1), "the pair loop's chunks");
+        s->chunk_cap = need;
+    }
+    int *B = s->chunk, nch = 0;
+    B[0] = 0;
+    while (B[nch] < n) {
+        int e = B[nch] + FL_CHUNK_MIN;
+        if (nch > 0) {
+            const int q = cell[B[nch] - 1]; /* the last particle of the chunk before */
+            const int reach = q >= 0 ? start[q + nx + 2] : n; /* not in a cell: one chunk to the end */
+            e = reach > e ? reach : e;
+        }
+        B[++nch] = e < n ? e : n;
+    }
+    s->nchunk = nch;
+}
+
 /* derivatives at the current state: a (Eq. 10 + body force), d rho/dt (Eq. 9 [+ delta]), max |mu|;
  * symmetric = 1: each pair once (default), 0: gather loop (each pair from both sides; tests compare them) */
 void forces_compute_mode(Sim *s, int symmetric)
@@ -126,12 +156,7 @@ void forces_compute_mode(Sim *s, int symmetric)
     make_ctx(s, &k);
     const ForceFn fn = forces_loop_fn(s->sc.kernel, s->sc.visc, s->sc.boundary, s->sc.density, symmetric);
     if (symmetric) {
-        const int nt = omp_get_max_threads();
-        if (s->tbuf_cap != s->P.cap || s->tbuf_threads < nt) { /* grows with the particle capacity only */
-            free(s->tbuf);
-            s->tbuf = sph_alloc(sizeof(double) * 4 * (size_t)s->P.cap * (size_t)nt, "the pair accumulators");
-            s->tbuf_cap = s->P.cap, s->tbuf_threads = nt;
-        }
+        forces_chunks(s);
         fn(s, &k);                        /* EOS, pairs, sums and body force in one parallel region */
         contact_forces(s);                /* the wall geometry at short range (boundary_contact.h) */
     } else {

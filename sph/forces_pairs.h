@@ -3,9 +3,14 @@
  * FL_BOUND, FL_DENS (schemes.h); the physics is in the hooks, the loop does the neighbours and the sums.
  * For particle i in cell (cx, cy) it visits the half stencil: the rest of its own cell and the cell to
  * the right (one contiguous range, j > i), then the three cells of the row above (one contiguous range).
- * The pair terms go to i and, with the opposite sign where antisymmetric, to j. Each thread accumulates
- * into its own arrays (no races, no atomics), summed at the end: for 2 cores that costs far less than the
- * factor 2 of computing every pair twice in a gather loop.
+ * The pair terms go to i and, with the opposite sign where antisymmetric, to j (j > i), straight into the
+ * shared derivative arrays: the particles are cut into chunks (forces_chunks) such that every j of a chunk's
+ * i lies in that chunk or the next one, so the even chunks never write where another even chunk writes, nor
+ * the odd ones; the even chunks run first (any thread takes the next one: dynamic, it follows a core that
+ * is slowed by another job), then the odd ones. No races, no atomics, no per-thread copies, and each j
+ * receives its terms in one fixed order (its even chunk's i in increasing order, then its odd chunk's),
+ * whichever thread computes them: the sums are the same, bit for bit, on any thread count
+ * (tests/c/test_momentum.c). That costs far less than computing every pair twice in a gather loop.
  * A scalar, branch-free pass over both ranges keeps the indices of the candidates within 2h (about 35 % of
  * the 3 x 3 cells of side 2h: 12.6 h^2 of 36 h^2; about 10 pairs per particle in 2D), in one list of up to
  * FL_CHUNK. The list is padded to a multiple of FL_SIMD with the padding particle (particles_pad: far
@@ -103,38 +108,35 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
 static void FL_SYM(Sim *s, const PairCtx *k)
 {
     Particles *P = &s->P;
-    const int n = P->n, cap = P->cap;
+    const int n = P->n;
     const int evolves = FL_BOUND(evolves)(); /* wall particles need d rho/dt */
     double *restrict AX = P->ax, *restrict AY = P->ay, *restrict DR = P->drho, *restrict MU = P->mumax;
     const int8_t *restrict K = P->kind;
-    double *buf = s->tbuf;
+    const int *restrict B = s->chunk, nch = s->nchunk;
     const double gx = s->sc.g[0], gy = s->sc.g[1];
 #pragma omp parallel
     {
         const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-        eos_range(s, (int)((long)n * t / nt), (int)((long)n * (t + 1) / nt)); /* Eqs. 7-8 */
-        double *TAX = buf + (size_t)(4 * t) * (size_t)cap, *TAY = TAX + cap, *TDR = TAY + cap, *TMU = TDR + cap;
-        memset(TAX, 0, sizeof(double) * (size_t)n);
-        memset(TAY, 0, sizeof(double) * (size_t)n);
-        memset(TDR, 0, sizeof(double) * (size_t)n);
-        memset(TMU, 0, sizeof(double) * (size_t)n);
+        const int i0 = (int)((long)n * t / nt), i1 = (int)((long)n * (t + 1) / nt);
+        eos_range(s, i0, i1); /* Eqs. 7-8 */
+        memset(AX + i0, 0, sizeof(double) * (size_t)(i1 - i0));
+        memset(AY + i0, 0, sizeof(double) * (size_t)(i1 - i0));
+        memset(DR + i0, 0, sizeof(double) * (size_t)(i1 - i0));
+        memset(MU + i0, 0, sizeof(double) * (size_t)(i1 - i0));
 #pragma omp barrier
-#pragma omp for schedule(static)
-        for (int i = 0; i < n; i++) FL_SYM_I(k, i, TAX, TAY, TDR, TMU);
+        for (int colour = 0; colour < 2; colour++) {
+#pragma omp for schedule(dynamic, 1)
+            for (int c = colour; c < nch; c += 2)
+                for (int i = B[c]; i < B[c + 1]; i++) FL_SYM_I(k, i, AX, AY, DR, MU);
+        }
 #pragma omp for schedule(static)
         for (int i = 0; i < n; i++) {
-            double ax = 0.0, ay = 0.0, dr = 0.0, mu = 0.0;
-            for (int u = 0; u < nt; u++) {
-                const double *b = buf + (size_t)(4 * u) * (size_t)cap;
-                ax += b[i], ay += b[cap + i], dr += b[2 * cap + i];
-                mu = b[3 * cap + i] > mu ? b[3 * cap + i] : mu;
-            }
             const int ki = K[i];
             const int need = ki == KIND_FLUID || (evolves && ki == KIND_BOUNDARY);
             const int fl = ki == KIND_FLUID;
-            AX[i] = need ? ax + (fl ? gx : 0.0) : 0.0;   /* + body force S (Eq. 10) */
-            AY[i] = need ? ay + (fl ? gy : 0.0) : 0.0;
-            DR[i] = need ? dr : 0.0, MU[i] = need ? mu : 0.0;
+            AX[i] = need ? AX[i] + (fl ? gx : 0.0) : 0.0;   /* + body force S (Eq. 10) */
+            AY[i] = need ? AY[i] + (fl ? gy : 0.0) : 0.0;
+            DR[i] = need ? DR[i] : 0.0, MU[i] = need ? MU[i] : 0.0;
         }
     }
 }

@@ -195,7 +195,9 @@ int sim_step(Sim *s)
     cells_update(s); /* the cell list of the last build while it holds every pair (cells.c) */
     int nf = 0;
     const Particles *P = &s->P;
-    for (int i = 0; i < P->n; i++) nf += P->kind[i] == KIND_FLUID;
+    const int n = P->n;
+#pragma omp parallel for schedule(static) reduction(+ : nf)
+    for (int i = 0; i < n; i++) nf += P->kind[i] == KIND_FLUID;
     int r = integrator_step(s);
     if (r) {
         s->fail.kind = FAIL_NONFINITE;

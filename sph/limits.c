@@ -14,12 +14,12 @@
 #include "sph.h"
 
 /* bytes per particle: two particle sets (the sort scratch, sph.h) of 21 doubles + kind, inlet, id, cell,
- * capacity doubling (x 2), the per-thread pair accumulators (4 doubles per thread per capacity) and the
- * snapshot's float buffers */
-static double bytes_per_particle(int threads)
+ * capacity doubling (x 2), the snapshot's float buffers and the pair loop's chunk bounds (an int per
+ * FL_CHUNK_MIN = 32 particles); none of it grows with the thread count */
+static double bytes_per_particle(void)
 {
     const double set = 21 * 8 + 1 + 1 + 8 + 4;
-    return 2.0 * (2.0 * set + 32.0 * (threads > 0 ? threads : 1)) + 48.0;
+    return 2.0 * (2.0 * set) + 48.0 + 4.0 / 32.0;
 }
 
 /* bytes per cell: start, count, segstart, the walls' count and fill lists (ints) and a mark byte */
@@ -96,7 +96,7 @@ int limits_check(const Scene *sc, const LimitOptions *lo, char *err, int errlen)
     }
     const double total = fluid + walls + buffers + inflow;
     const double cells = (ceil((bx1 - bx0) / size) + 4.0) * (ceil((by1 - by0) / size) + 4.0);
-    const double bpp = bytes_per_particle(lo->threads);
+    const double bpp = bytes_per_particle();
     const double mem = total * bpp, cmem = cells * BYTES_PER_CELL;
     const double avail = lo->memory > 0 ? lo->memory : limits_memory_available();
     const double maxp = lo->max_particles > 0 ? fmin((double)lo->max_particles, SPH_MAX_PARTICLES) : SPH_MAX_PARTICLES;

@@ -42,7 +42,9 @@ static void inlet_track_level(Sim *s)
         if (in->follow_level) openbc_follow_level(s, in);
     }
     Particles *P = &s->P;
-    for (int i = 0; i < P->n; i++) {
+    const int n = P->n;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
         if (P->kind[i] != KIND_BUFFER) continue;
         const Inlet *in = &sc->inlets[P->inlet[i]];
         const double depth = in->level - P->y[i];
@@ -51,30 +53,34 @@ static void inlet_track_level(Sim *s)
     }
 }
 
+/* a buffer particle's signed distance past its inlet segment [m] (>= 0: it has reached it) */
+static double past_inlet(const Inlet *in, double x, double y)
+{
+    return (x - in->p0[0]) * in->normal[0] + (y - in->p0[1]) * in->normal[1];
+}
+
 void openbc_apply(Sim *s)
 {
     if (s->sc.ninlets > 0) inlet_track_level(s);
     const Scene *sc = &s->sc;
     const double *dom = sc->domain;
-    const int n = s->P.n;
+    Particles *P = &s->P;
+    const int n = P->n;
+    long removed = 0, lost = 0;
+    int entering = 0;
+    /* every particle on its own (in parallel): outlet and domain removal, a buffer row above the water back to
+     * the end of the buffer; the buffer particles that enter are only counted here */
+#pragma omp parallel for schedule(static) reduction(+ : removed, lost, entering)
     for (int i = 0; i < n; i++) {
-        Particles *P = &s->P;
         const int k = P->kind[i];
         if (k == KIND_BUFFER) {
             const Inlet *in = &sc->inlets[P->inlet[i]];
-            const double d = (P->x[i] - in->p0[0]) * in->normal[0] + (P->y[i] - in->p0[1]) * in->normal[1];
-            if (d >= 0.0 && in->follow_level && P->y[i] > in->y_active) {
+            if (past_inlet(in, P->x[i], P->y[i]) < 0.0) continue;
+            if (in->follow_level && P->y[i] > in->y_active) {
                 const double back = in->nlayers * sc->dx; /* a row above the water: back to the end */
                 P->x[i] -= back * in->normal[0], P->y[i] -= back * in->normal[1];
-            } else if (d >= 0.0) {
-                const double back = in->nlayers * sc->dx;
-                const double nx = P->x[i] - back * in->normal[0], ny = P->y[i] - back * in->normal[1];
-                const double vx = P->vx[i], vy = P->vy[i];
-                P->kind[i] = KIND_FLUID;
-                P->inlet[i] = -1;
-                const int inl = (int)(in - sc->inlets);
-                particles_add(s, nx, ny, vx, vy, hydrostatic_density(s, in->level - ny > 0.0 ? in->level - ny : 0.0), KIND_BUFFER, inl);
-                s->n_injected++;
+            } else {
+                entering++;
             }
         } else if (k == KIND_FLUID) {
             const double x = P->x[i], y = P->y[i];
@@ -83,8 +89,8 @@ void openbc_apply(Sim *s)
                 const double *b = sc->outlets[o].box;
                 if (x >= b[0] && x <= b[2] && y >= b[1] && y <= b[3]) gone = 1;
             }
-            if (gone) s->n_removed++;
-            else if (!(x >= dom[0] && x <= dom[2] && y >= dom[1] && y <= dom[3])) gone = 1, s->n_lost++;
+            if (gone) removed++;
+            else if (!(x >= dom[0] && x <= dom[2] && y >= dom[1] && y <= dom[3])) gone = 1, lost++;
             if (gone) { /* no mass, and beyond every support (like the padding) until the next cell build */
                 P->kind[i] = KIND_REMOVED;
                 P->msph[i] = 0.0;
@@ -93,5 +99,23 @@ void openbc_apply(Sim *s)
                 P->vx[i] = P->vy[i] = 0.0;
             }
         }
+    }
+    s->n_removed += removed, s->n_lost += lost;
+    if (!entering) return;
+    /* the entering buffer particles become fluid, in index order (the new buffer particles are appended:
+     * the same order on any thread count); a new one is created nlayers * dx behind each */
+    for (int i = 0; i < n; i++) {
+        if (P->kind[i] != KIND_BUFFER) continue;
+        const Inlet *in = &sc->inlets[P->inlet[i]];
+        if (past_inlet(in, P->x[i], P->y[i]) < 0.0) continue;
+        const double back = in->nlayers * sc->dx;
+        const double nx = P->x[i] - back * in->normal[0], ny = P->y[i] - back * in->normal[1];
+        const double vx = P->vx[i], vy = P->vy[i];
+        P->kind[i] = KIND_FLUID;
+        P->inlet[i] = -1;
+        const int inl = (int)(in - sc->inlets);
+        particles_add(s, nx, ny, vx, vy, hydrostatic_density(s, in->level - ny > 0.0 ? in->level - ny : 0.0), KIND_BUFFER, inl);
+        s->n_injected++;
+        P = &s->P; /* particles_add may have moved the arrays */
     }
 }

@@ -5,6 +5,7 @@
  * stands for a dx x dx square). NaN if the strip holds no fluid particle (dry). */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "sph.h"
 
@@ -14,20 +15,43 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+/* the fluid heights of the strip into buf (grown as needed); returns how many */
+static int strip_add(const Particles *P, int i0, int i1, double x, double dx, double **buf, int *cap, int m)
+{
+    for (int i = i0; i < i1; i++) {
+        if (P->kind[i] != KIND_FLUID || fabs(P->x[i] - x) >= dx) continue;
+        if (m == *cap) {
+            *cap = *cap ? 2 * *cap : 1024;
+            double *b = sph_alloc(sizeof(double) * (size_t)*cap, "the probe strip");
+            if (m) memcpy(b, *buf, sizeof(double) * (size_t)m);
+            free(*buf);
+            *buf = b;
+        }
+        (*buf)[m++] = P->y[i];
+    }
+    return m;
+}
+
 double probe_surface(const Sim *s, double x)
 {
     const Particles *P = &s->P;
+    const CellList *cl = &s->cl;
     const double dx = s->sc.dx;
     static double *buf = NULL; /* grows once to the strip size, reused */
     static int cap = 0;
     int m = 0;
-    for (int i = 0; i < P->n; i++) {
-        if (P->kind[i] != KIND_FLUID || fabs(P->x[i] - x) >= dx) continue;
-        if (m == cap) {
-            cap = cap ? 2 * cap : 1024;
-            buf = realloc(buf, sizeof(double) * (size_t)cap);
-        }
-        buf[m++] = P->y[i];
+    const int nc = cl->nx * cl->ny, built = cl->start ? cl->start[nc] : 0;
+    /* the particles of the last cell build lie in the cell columns of the strip widened by one cell (none has
+     * moved half the skin since: cells.c), the ones added since after them: the strip's particles, found
+     * without visiting every particle; sorted below, so the order they are found in does not matter */
+    if (built > 0 && built <= P->n) {
+        int c0 = (int)floor((x - dx - cl->size - cl->x0) / cl->size), c1 = (int)floor((x + dx + cl->size - cl->x0) / cl->size);
+        c0 = c0 < 0 ? 0 : c0, c1 = c1 > cl->nx - 1 ? cl->nx - 1 : c1;
+        for (int row = 0; row < cl->ny && c0 <= c1; row++)
+            m = strip_add(P, cl->start[row * cl->nx + c0], cl->start[row * cl->nx + c1 + 1], x, dx, &buf, &cap, m);
+        m = strip_add(P, built, P->n, x, dx, &buf, &cap, m);
+    } else {
+        m = strip_add(P, 0, P->n, x, dx, &buf, &cap, m);
     }
     if (m == 0) return NAN;
     qsort(buf, (size_t)m, sizeof(double), cmp_double);

@@ -349,7 +349,7 @@ static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *
         return 2;
     }
     /* size limits before anything is allocated or written */
-    const LimitOptions lo = {opt->max_particles, s->threads, 0.0};
+    const LimitOptions lo = {opt->max_particles, 0.0};
     if (limits_check(&s->sc, &lo, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
         return 2;

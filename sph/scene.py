@@ -673,10 +673,10 @@ def memory_budget() -> int:
     return mem
 
 
-def bytes_per_particle(threads: int = 1) -> float:
+def bytes_per_particle() -> float:
     """The core's memory per particle (sph/limits.c): two particle sets of 21 doubles + kind, inlet, id,
-    cell, capacity doubling, the per-thread pair accumulators, the snapshot buffers."""
-    return 2.0 * (2.0 * (21 * 8 + 1 + 1 + 8 + 4) + 32.0 * max(threads, 1)) + 48.0
+    cell, capacity doubling, the snapshot buffers, the pair loop's chunk bounds; not per thread."""
+    return 2.0 * (2.0 * (21 * 8 + 1 + 1 + 8 + 4)) + 48.0 + 4.0 / 32.0
 
 
 def estimate(res: dict) -> dict[str, float]:
@@ -738,13 +738,13 @@ FIXED_COLUMNS = ("t", "step", "dt", "n_fluid", "n_injected", "n_removed", "n_los
                  "energy")
 
 
-def check_limits(res: dict, src: str | os.PathLike = "<scene>", threads: int = 1) -> dict[str, float]:
+def check_limits(res: dict, src: str | os.PathLike = "<scene>") -> dict[str, float]:
     """Refuse (SceneError naming the scene file) a job that cannot fit in memory or would not end: the
     core's limits (sph/limits.c) with the estimate in the message. Returns the estimate."""
     src = Path(src)
     e = estimate(res)
     avail = 0.8 * memory_budget()
-    bpp = bytes_per_particle(threads)
+    bpp = bytes_per_particle()
     mem = e["particles"] * bpp
     dx, t_end = res["numerics"]["dx"], res["run"]["t_end"]
     if e["vertices"] > LIMIT_VERTICES:
@@ -755,7 +755,7 @@ def check_limits(res: dict, src: str | os.PathLike = "<scene>", threads: int = 1
         raise SceneError(src, "run.t_end" if by_time else "numerics.dx",
                          f"the scene needs up to {e['particles']:.3g} particles (fluid lattice {e['fluid']:.3g}, "
                          f"walls {e['walls']:.3g}, inlet buffers {e['buffers']:.3g}, inflow over run.t_end "
-                         f"{e['inflow']:.3g}) and about {_gib(mem)} of memory on {threads} thread(s); this machine "
+                         f"{e['inflow']:.3g}) and about {_gib(mem)} of memory; this machine "
                          f"allows {_gib(avail)} (80 % of the memory or address-space limit) and at most "
                          f"{LIMIT_PARTICLES:.0e} particles", t_end if by_time else dx)
     cmem = e["cells"] * 21.0

@@ -229,8 +229,9 @@ void sim_free(Sim *s)
     particles_free(&s->P);
     particles_free(&s->S);
     cells_free(&s->cl);
-    free(s->tbuf);
-    s->tbuf = NULL;
+    free(s->chunk);
+    s->chunk = NULL;
+    s->chunk_cap = s->nchunk = 0;
     walls_free(s);
     scene_free(&s->sc);
 }

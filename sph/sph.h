@@ -176,8 +176,8 @@ typedef struct {
     int *segstart, *seglist; /* CSR: the segments near each cell */
     double particle_steps; /* fluid particles advanced x steps */
     int threads;
-    double *tbuf;      /* per-thread accumulators of the symmetric pair loop */
-    int tbuf_cap, tbuf_threads;
+    int *chunk;        /* the symmetric pair loop's chunks, nchunk + 1 boundaries (forces_chunks) */
+    int nchunk, chunk_cap;
     FILE *log;
     int log_errno;     /* a write to log.txt failed (errno; output.c), the run stops with an io_error */
     Failure fail;      /* set when a check stops the run */
@@ -202,7 +202,6 @@ typedef struct {
 #define SPH_MAX_SNAPSHOTS 1e6
 typedef struct {
     long max_particles; /* 0: SPH_MAX_PARTICLES */
-    int threads;        /* OpenMP threads (per-thread buffers) */
     double memory;      /* bytes the job may use; 0: limits_memory_available() */
 } LimitOptions;
 double limits_memory_available(void); /* 0.8 x min(physical memory, RLIMIT_AS, RLIMIT_DATA) [bytes] */
@@ -251,6 +250,7 @@ int cells_index(const CellList *cl, double x, double y);
 /* forces.c */
 void eos_update(Sim *s);  /* p, p/rho^2, c from rho (Eqs. 7-8, eos.h) */
 void forces_compute(Sim *s);
+void forces_chunks(Sim *s); /* the symmetric pair loop's chunks (s->chunk) for the current cell build */
 void forces_compute_mode(Sim *s, int symmetric); /* 1: each pair once (default); 0: gather */
 double sph_inv_sqrt(double x); /* the pair loop's 1/sqrt (tests) */
 /* the pair loop of one scheme combination, each pair once (symmetric) or from both sides (gather); NULL if the

@@ -98,23 +98,31 @@ int walls_check(Sim *s)
     if (!s->nseg) return 0;
     const Particles *P = &s->P;
     const int n = P->n;
+    int first = n; /* the lowest index that crossed: the same particle on any thread count */
+#pragma omp parallel for schedule(static) reduction(min : first)
     for (int i = 0; i < n; i++) {
-        if (P->kind[i] != KIND_FLUID) continue;
+        if (P->kind[i] != KIND_FLUID || i >= first) continue;
         const int c = P->cell[i];
-        for (int k = s->segstart[c]; k < s->segstart[c + 1]; k++) {
-            const double *g = s->seg + 4 * s->seglist[k];
-            if (!crosses(P->x0[i], P->y0[i], P->x[i], P->y[i], g)) continue;
-            s->n_crossed++;
-            s->fail.kind = FAIL_WALL;
-            s->fail.index = i;
-            snprintf(s->fail.what, sizeof s->fail.what,
-                     "fluid particle id %lld crossed wall \"%s\" from (%g, %g) to (%g, %g) m in this step",
-                     (long long)P->id[i], s->sc.walls[s->segw[s->seglist[k]]].name, P->x0[i], P->y0[i], P->x[i],
-                     P->y[i]);
-            return i + 1;
-        }
+        for (int k = s->segstart[c]; k < s->segstart[c + 1]; k++)
+            if (crosses(P->x0[i], P->y0[i], P->x[i], P->y[i], s->seg + 4 * s->seglist[k])) {
+                first = i;
+                break;
+            }
     }
-    return 0;
+    if (first == n) return 0;
+    const int i = first, c = P->cell[i];
+    for (int k = s->segstart[c]; k < s->segstart[c + 1]; k++) {
+        if (!crosses(P->x0[i], P->y0[i], P->x[i], P->y[i], s->seg + 4 * s->seglist[k])) continue;
+        s->n_crossed++;
+        s->fail.kind = FAIL_WALL;
+        s->fail.index = i;
+        snprintf(s->fail.what, sizeof s->fail.what,
+                 "fluid particle id %lld crossed wall \"%s\" from (%g, %g) to (%g, %g) m in this step",
+                 (long long)P->id[i], s->sc.walls[s->segw[s->seglist[k]]].name, P->x0[i], P->y0[i], P->x[i],
+                 P->y[i]);
+        break;
+    }
+    return i + 1;
 }
 
 void walls_free(Sim *s)
