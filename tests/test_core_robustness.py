@@ -9,8 +9,8 @@
 - a write error (a full disk, /dev/full) ends the run with exit 1, status failed, failure kind io_error and
   the path, and every output left is readable (nothing half-written under a final name);
 - checkpoint and restart: a run killed with SIGKILL after a checkpoint and resumed with --resume ends with
-  the same particles, bit for bit (one thread), and the same probes.csv and series.pvd as the run that was
-  never interrupted.
+  the same particles, bit for bit, and the same probes.csv and series.pvd as the run that was never
+  interrupted, also when the thread count differs (the core's results do not depend on it).
 """
 from __future__ import annotations
 
@@ -338,6 +338,30 @@ def test_sigterm_then_resume_continues_the_same_run(tmp_path: Path, weir: dict, 
     r = core(d, "--checkpoint-steps", "100", "--resume")
     assert r.returncode == 0, r.stderr
     same_run(reference, d)
+
+
+def test_the_run_does_not_depend_on_the_thread_count(tmp_path: Path, weir: dict, reference: Path) -> None:
+    """The weir (inflow, outflow, walls) on 2 threads, and a run stopped on 2 threads and resumed on 1, end with
+    the 1-thread reference's particles, probes and snapshots, bit for bit: the core's one floating-point sum
+    over particles (the symmetric pair loop) adds each particle's terms in a fixed order on any thread count."""
+    d = write_scene(tmp_path / "two", weir)
+    r = subprocess.run([str(SPH), str(d / "scene.json"), "--quiet", "--threads", "2", "--checkpoint-steps", "100"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert json.loads((d / "summary.json").read_text())["threads"] == 2
+    same_run(reference, d)
+    e = write_scene(tmp_path / "resumed", weir)
+    p = subprocess.Popen([str(SPH), str(e / "scene.json"), "--quiet", "--threads", "2", "--checkpoint-steps", "100"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    while p.poll() is None and len((e / "probes.csv").read_text().splitlines()
+                                   if (e / "probes.csv").exists() else []) < 6:
+        time.sleep(0.01)
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=120) == 3
+    r = core(e, "--checkpoint-steps", "100", "--resume")  # on 1 thread
+    assert r.returncode == 0, r.stderr
+    assert (e / "log.txt").read_text().count("not bit for bit") == 0
+    same_run(reference, e)
 
 
 def test_resume_refuses_a_checkpoint_of_another_scene_or_a_corrupt_one(tmp_path: Path, weir: dict,
