@@ -10,7 +10,8 @@ settled head, the core-seconds, the particle books, and the commit and date of t
 the nappes of every settled run over its settled window (compare.analysis + compare.scores, as the report):
 the RMS distance of the upper and lower nappe from Eqs. 1 and 2 (in units of the run's own head h), and the
 lower nappe's apex against Eq. 2's and the WES crest's. A third pairs each SPH run that differs from another of
-the same discharge and spacing in one setting only (CFL, P, start, scheme, threads) with that base: the levers
+the same discharge and spacing in one setting only (CFL, P, start, scheme or the whole preset, threads)
+with that base: the levers
 of the cost, each measured on its own (its head against the base's, and the core-seconds of both). A fourth
 gives the head's convergence in the resolution: the observed order, the extrapolated head and the GCI of each
 sequence of runs that differ in their resolution only (compare.convergence); a fifth the memory of the start:
@@ -262,6 +263,15 @@ class Lever:
     key: str  # the one setting that differs
 
 
+SCHEME_KEYS = ("kernel", "viscosity", "boundary", "density", "integrator")  # what a preset sets (sph/scene_keys.toml)
+
+
+def _preset_only(diff: list[str]) -> bool:
+    """whether two runs differ in their preset (numerics.preset) and otherwise in the scheme keys a preset sets
+    only: one lever, the preset"""
+    return "preset" in diff and all(k in SCHEME_KEYS for k in diff if k != "preset")
+
+
 def compare_levers(rows: list[Row]) -> list[Lever]:
     """Each SPH run that differs from another run of the same discharge and spacing in exactly one setting,
     the other holding the usual value of it (the most common among the page's SPH runs): the lever and its
@@ -278,6 +288,8 @@ def compare_levers(rows: list[Row]) -> list[Lever]:
                 continue
             diff = [k for k in r.settings if r.settings[k] != b.settings.get(k)
                     and r.settings[k] is not None and b.settings.get(k) is not None]  # None: not recorded
+            if _preset_only(diff):
+                diff = ["preset"]  # the scheme keys that differ come with the preset
             if len(diff) == 1 and repr(b.settings[diff[0]]) == usual[diff[0]]:
                 out.append(Lever(r, b, diff[0]))
     best: dict[str, Lever] = {}
@@ -501,7 +513,8 @@ def _render_levers(levers: list[Lever]) -> list[str]:
         return []
     lines = ["## Levers of the cost", "",
              "Each SPH run that differs from another of the same discharge and spacing in one setting only (the other "
-             "holding the setting's usual value, the most common on this page), beside that base: the head each "
+             "holding the setting's usual value, the most common on this page; a run of another preset that differs "
+             "in the scheme keys only, kernel, viscosity, boundary, density and integrator, counts as one lever: the preset), beside that base: the head each "
              "gives (the tail mean where the run ran on past its settling, else the settled head), their difference, the lever's head against the band at its own P, "
              "the simulated time to the settled head, the core-seconds and their ratio (base / lever: above 1 the "
              "lever is cheaper), and the largest density error of each. Of several bases, the one that ran nearest "

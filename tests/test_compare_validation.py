@@ -130,6 +130,23 @@ def test_two_resolutions_borrow_the_order_of_the_same_settings_at_another_discha
     assert "two resolutions: no order" in line_c
 
 
+def test_the_paper_preset_is_one_lever():
+    """A run of preset paper beside one of preset improved differs in every scheme key the presets set
+    (kernel, viscosity, boundary, density, integrator): one lever, the preset; with the CFL changed as well it
+    is not (two things differ)."""
+    from compare.validation import compare_levers, render
+    imp = {"kernel": "wendland_c2", "viscosity": "laminar", "boundary": "dynamic", "density": "delta",
+           "integrator": "symplectic"}
+    pap = {"kernel": "cubic_spline", "viscosity": "artificial", "boundary": "repulsive", "density": "continuity",
+           "integrator": "rk2"}
+    rows = [_row("base", **imp), _row("paper", preset="paper", head=0.5046, core_s=250.0, **pap),
+            _row("paper-cfl", preset="paper", Q=0.089, cfl=0.3, **pap), _row("B1-base", Q=0.089, **imp)]
+    levers = {lv.run.run: lv for lv in compare_levers(rows)}
+    assert set(levers) == {"paper"} and levers["paper"].key == "preset" and levers["paper"].base.run == "base"
+    line = next(ln for ln in render(rows).split("## Levers of the cost")[1].splitlines() if ln.startswith("| paper |"))
+    assert "| preset: improved -> paper | base |" in line and "| 0.40x |" in line, line
+
+
 def test_start_memory_groups_the_runs_that_differ_in_their_start_only():
     from compare.validation import render, start_memory
     rows = [_row("A2-z3.0", dx=0.02, head=0.5612), _row("A2-z3.35", dx=0.02, head=0.5590, level=0.55),
