@@ -286,6 +286,8 @@ def compare_levers(rows: list[Row]) -> list[Lever]:
         for b in sph:
             if b is r or abs(b.Q - r.Q) > 1e-9 or abs(b.resolution - r.resolution) > 1e-12:
                 continue
+            if r.level is not None and b.level is not None and abs(r.level - b.level) > 1e-9:
+                continue  # two table starts at different levels differ in their start too (A1 / A2 / A3)
             diff = [k for k in r.settings if r.settings[k] != b.settings.get(k)
                     and r.settings[k] is not None and b.settings.get(k) is not None]  # None: not recorded
             if _preset_only(diff):

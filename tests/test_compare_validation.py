@@ -168,9 +168,12 @@ def test_a_lever_is_one_setting_off_the_usual_and_pairs_with_the_base_nearest_in
             _row("two-at-once", cfl=0.4, P=1.5, mtime=1100.0),       # two settings off every run: no lever
             _row("cfl-on-P1", cfl=0.3, P=1.0, mtime=20.0),            # a CFL lever on the P lever's run
             _row("finer", dx=0.02, cfl=0.3, mtime=1100.0),           # no base at its spacing
-            _row("P1", P=1.0, mtime=10.0, core_s=90.0)]
+            _row("P1", P=1.0, mtime=10.0, core_s=90.0),
+            _row("A1-base", level=0.5, mtime=1100.0),                 # another table level: not a base above
+            _row("A1-cfl", level=0.5, cfl=0.3, mtime=1101.0)]
     levers = {lv.run.run: lv for lv in compare_levers(rows)}
-    assert set(levers) == {"cfl", "P1", "cfl-on-P1"}
+    assert set(levers) == {"cfl", "P1", "cfl-on-P1", "A1-cfl"}
+    assert levers["A1-cfl"].base.run == "A1-base"  # the base of its own start level, not base-new
     assert (levers["cfl-on-P1"].key, levers["cfl-on-P1"].base.run) == ("cfl", "P1")
     assert (levers["cfl"].key, levers["cfl"].base.run) == ("cfl", "base-new")  # the same batch
     assert (levers["P1"].key, levers["P1"].base.run) == ("P", "base-old")
