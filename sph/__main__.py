@@ -105,7 +105,9 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--steps", type=_steps, default=200, help="dam-break time steps per run (default %(default)s)")
     b.add_argument("--dx", type=float, nargs="+", default=[0.01, 0.005], metavar="m", help="dam-break spacings")
     b.add_argument("--weir-dx", type=float, default=0.02, metavar="m", help="weir spacing (0: no weir run)")
-    b.add_argument("--weir-steps", type=_steps, default=300, help="weir time steps per run (default %(default)s)")
+    b.add_argument("--weir-steps", type=_steps, default=1500,
+                   help="weir time steps per run (default %(default)s: the snapshots at both ends are written on one "
+                        "thread, and in a run of 300 steps, about 1 s, they weigh on the 2-thread ratio)")
     b.add_argument("--threads", type=_threads, nargs="+", default=[1, 2])
     b.add_argument("--schemes", nargs="+", default=None, metavar="NAME",
                    help="schemes to compare (default: all of " + ", ".join(BENCH_SCHEMES) + ")")
