@@ -245,7 +245,8 @@ def sph_family(settings: dict, level: float | None) -> tuple:
     return _model({**settings, "level": level})
 
 
-LEVER_KEYS = ("preset", "kernel", "viscosity", "boundary", "density", "integrator", "cfl", "h_over_dx")
+SCHEME_KEYS = ("kernel", "viscosity", "boundary", "density", "integrator")  # what a preset sets (sph/scene_keys.toml)
+LEVER_KEYS = ("preset", *SCHEME_KEYS, "cfl", "h_over_dx")
 
 
 def _settings(num: dict, P: float, start: str, s: dict) -> dict:
@@ -261,9 +262,6 @@ class Lever:
     run: Row
     base: Row
     key: str  # the one setting that differs
-
-
-SCHEME_KEYS = ("kernel", "viscosity", "boundary", "density", "integrator")  # what a preset sets (sph/scene_keys.toml)
 
 
 def _preset_only(diff: list[str]) -> bool:

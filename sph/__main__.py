@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import ctypes
+import itertools
 import json
 import math
 import os
@@ -632,21 +633,21 @@ def _bench(a: argparse.Namespace) -> int:
         jobs.append(("weir A2 trim", WEIR_SCENE, a.weir_dx, [f"numerics.dx={a.weir_dx!r}", 'weir.case="A2"']))
     with tempfile.TemporaryDirectory(prefix="sph-bench-") as tmp:
         for what, scene, dx, ov in jobs:
+            steps = a.steps if scene == BENCH_SCENE else a.weir_steps
             for sc in schemes:
                 best: dict[tuple, dict] = {}
-                for rep in range(a.repeat):  # each thread count and core in turn, a.repeat times
-                    for th in a.threads:
-                        for cname, core in cores:  # the baseline just before this core: the same machine state
-                            run = Path(tmp) / f"{what.replace(' ', '_')}-dx{_fmt(dx)}-{sc}-t{th}-{cname}-{rep}"
-                            steps = a.steps if scene == BENCH_SCENE else a.weir_steps
-                            r = _bench_one(scene, ov + BENCH_SCHEMES[sc], run, th, steps, core)
-                            if r is None:
-                                print(f"sph bench: the core failed: {what} dx = {dx}, {sc}, {th} threads ({core})",
-                                      file=sys.stderr)
-                                return 1
-                            shutil.rmtree(run, ignore_errors=True)
-                            if (th, cname) not in best or r["wall"] < best[(th, cname)]["wall"]:
-                                best[(th, cname)] = r
+                # each thread count and core in turn, a.repeat times; the baseline just before this core: the
+                # same machine state
+                for rep, th, (cname, core) in itertools.product(range(a.repeat), a.threads, cores):
+                    run = Path(tmp) / f"{what.replace(' ', '_')}-dx{_fmt(dx)}-{sc}-t{th}-{cname}-{rep}"
+                    r = _bench_one(scene, ov + BENCH_SCHEMES[sc], run, th, steps, core)
+                    if r is None:
+                        print(f"sph bench: the core failed: {what} dx = {dx}, {sc}, {th} threads ({core})",
+                              file=sys.stderr)
+                        return 1
+                    shutil.rmtree(run, ignore_errors=True)
+                    if (th, cname) not in best or r["wall"] < best[(th, cname)]["wall"]:
+                        best[(th, cname)] = r
                 for th in a.threads:
                     for cname, _ in cores:
                         rows.append({"what": what, "dx": dx, "scheme_name": sc, "threads": th, "core": cname,

@@ -121,7 +121,6 @@ ForceFn forces_loop_fn(KernelKind kern, ViscKind visc, BoundaryKind bnd, Density
  * at start[q + nx + 2], which grows with i (the particles are sorted by cell), so it is enough that chunk
  * c + 1 reaches the end of the stencil of chunk c's last particle: each chunk is about one row of cells.
  * O(number of chunks) per force evaluation. */
-#define FL_CHUNK_MIN 32 /* particles [-]: the smallest chunk */
 void forces_chunks(Sim *s)
 {
     const int n = s->P.n, nx = s->cl.nx;

@@ -15,11 +15,11 @@
 
 /* bytes per particle: two particle sets (the sort scratch, sph.h) of 21 doubles + kind, inlet, id, cell,
  * capacity doubling (x 2), the snapshot's float buffers and the pair loop's chunk bounds (an int per
- * FL_CHUNK_MIN = 32 particles); none of it grows with the thread count */
+ * FL_CHUNK_MIN particles); none of it grows with the thread count */
 static double bytes_per_particle(void)
 {
     const double set = 21 * 8 + 1 + 1 + 8 + 4;
-    return 2.0 * (2.0 * set) + 48.0 + 4.0 / 32.0;
+    return 2.0 * (2.0 * set) + 48.0 + 4.0 / FL_CHUNK_MIN;
 }
 
 /* bytes per cell: start, count, segstart, the walls' count and fill lists (ints) and a mark byte */

@@ -116,6 +116,5 @@ void openbc_apply(Sim *s)
         const int inl = (int)(in - sc->inlets);
         particles_add(s, nx, ny, vx, vy, hydrostatic_density(s, in->level - ny > 0.0 ? in->level - ny : 0.0), KIND_BUFFER, inl);
         s->n_injected++;
-        P = &s->P; /* particles_add may have moved the arrays */
     }
 }

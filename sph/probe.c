@@ -5,7 +5,6 @@
  * stands for a dx x dx square). NaN if the strip holds no fluid particle (dry). */
 #include <math.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "sph.h"
 
@@ -22,10 +21,7 @@ static int strip_add(const Particles *P, int i0, int i1, double x, double dx, do
         if (P->kind[i] != KIND_FLUID || fabs(P->x[i] - x) >= dx) continue;
         if (m == *cap) {
             *cap = *cap ? 2 * *cap : 1024;
-            double *b = sph_alloc(sizeof(double) * (size_t)*cap, "the probe strip");
-            if (m) memcpy(b, *buf, sizeof(double) * (size_t)m);
-            free(*buf);
-            *buf = b;
+            *buf = sph_realloc(*buf, sizeof(double) * (size_t)*cap, "the probe strip");
         }
         (*buf)[m++] = P->y[i];
     }

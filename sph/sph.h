@@ -250,6 +250,7 @@ int cells_index(const CellList *cl, double x, double y);
 /* forces.c */
 void eos_update(Sim *s);  /* p, p/rho^2, c from rho (Eqs. 7-8, eos.h) */
 void forces_compute(Sim *s);
+#define FL_CHUNK_MIN 32 /* particles [-]: the smallest chunk of the symmetric pair loop */
 void forces_chunks(Sim *s); /* the symmetric pair loop's chunks (s->chunk) for the current cell build */
 void forces_compute_mode(Sim *s, int symmetric); /* 1: each pair once (default); 0: gather */
 double sph_inv_sqrt(double x); /* the pair loop's 1/sqrt (tests) */

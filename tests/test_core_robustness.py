@@ -326,15 +326,20 @@ def test_sigkill_after_a_checkpoint_then_resume_gives_the_same_particles_bit_for
     same_run(reference, d)
 
 
-def test_sigterm_then_resume_continues_the_same_run(tmp_path: Path, weir: dict, reference: Path) -> None:
-    d = write_scene(tmp_path, weir)
-    p = subprocess.Popen([str(SPH), str(d / "scene.json"), "--quiet", "--threads", "1", "--checkpoint-steps", "100"],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+def stop_with_sigterm(d: Path, threads: int) -> None:
+    """run the scene in d, checkpointed every 100 steps, and stop it with SIGTERM after 6 probe rows"""
+    p = subprocess.Popen([str(SPH), str(d / "scene.json"), "--quiet", "--threads", str(threads), "--checkpoint-steps",
+                          "100"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     while p.poll() is None and len((d / "probes.csv").read_text().splitlines()
                                    if (d / "probes.csv").exists() else []) < 6:
         time.sleep(0.01)
     p.send_signal(signal.SIGTERM)
     assert p.wait(timeout=120) == 3
+
+
+def test_sigterm_then_resume_continues_the_same_run(tmp_path: Path, weir: dict, reference: Path) -> None:
+    d = write_scene(tmp_path, weir)
+    stop_with_sigterm(d, threads=1)
     r = core(d, "--checkpoint-steps", "100", "--resume")
     assert r.returncode == 0, r.stderr
     same_run(reference, d)
@@ -351,13 +356,7 @@ def test_the_run_does_not_depend_on_the_thread_count(tmp_path: Path, weir: dict,
     assert json.loads((d / "summary.json").read_text())["threads"] == 2
     same_run(reference, d)
     e = write_scene(tmp_path / "resumed", weir)
-    p = subprocess.Popen([str(SPH), str(e / "scene.json"), "--quiet", "--threads", "2", "--checkpoint-steps", "100"],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    while p.poll() is None and len((e / "probes.csv").read_text().splitlines()
-                                   if (e / "probes.csv").exists() else []) < 6:
-        time.sleep(0.01)
-    p.send_signal(signal.SIGTERM)
-    assert p.wait(timeout=120) == 3
+    stop_with_sigterm(e, threads=2)
     r = core(e, "--checkpoint-steps", "100", "--resume")  # on 1 thread
     assert r.returncode == 0, r.stderr
     assert (e / "log.txt").read_text().count("not bit for bit") == 0

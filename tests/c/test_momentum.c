@@ -50,29 +50,44 @@ static void nonfinite(void)
     sim_free(&s);
 }
 
+/* a jittered, moving block of fluid (spacing dx, positions moved by up to jitter / 2) beside a wall polyline,
+ * its cells built */
+static void jittered(Sim *s, Scene *sc, double dx, double jitter, BoundaryKind b, KernelKind kern, ViscKind visc,
+                     DensityKind dens)
+{
+    t_scene(sc, 0.5, dx, 9.81, 0.0);
+    sc->boundary = b, sc->kernel = kern, sc->visc = visc, sc->density = dens, sc->nu = 1e-3;
+    sc->nwalls = 1;
+    sc->walls = calloc(1, sizeof(Wall));
+    sc->walls[0].nv = 4;
+    sc->walls[0].pts = malloc(8 * sizeof(double));
+    double w[8] = {0, 1, 0, 0, 0.5, 0, 0.5, 1};
+    memcpy(sc->walls[0].pts, w, sizeof w);
+    CHECK(t_sim(s, sc) == 0, "setup");
+    Particles *P = &s->P;
+    for (int i = 0; i < P->n; i++)
+        if (P->kind[i] == KIND_FLUID) {
+            P->vx[i] = t_rand() - 0.5, P->vy[i] = t_rand() - 0.5;
+            P->x[i] += jitter * (t_rand() - 0.5), P->y[i] += jitter * (t_rand() - 0.5);
+            P->rho[i] *= 1.0 + 0.01 * (t_rand() - 0.5);
+        }
+    cells_rebuild(s);
+}
+
+/* the weir's scheme, jittered by 0.3 dx */
+static void jittered_weir(Sim *s, Scene *sc, double dx)
+{
+    jittered(s, sc, dx, 0.3 * dx, BOUNDARY_DYNAMIC, KERNEL_WENDLAND_C2, VISC_LAMINAR, DENSITY_DELTA);
+}
+
 /* the symmetric pair loop (each pair once, chunked) and the gather loop (each pair from
  * both sides) give the same derivatives to round-off, with walls of both kinds in range */
 static void sym_vs_gather(BoundaryKind b, KernelKind kern, ViscKind visc, DensityKind dens)
 {
     Scene sc;
     Sim s;
-    t_scene(&sc, 0.5, 0.02, 9.81, 0.0);
-    sc.boundary = b, sc.kernel = kern, sc.visc = visc, sc.density = dens, sc.nu = 1e-3;
-    sc.nwalls = 1;
-    sc.walls = calloc(1, sizeof(Wall));
-    sc.walls[0].nv = 4;
-    sc.walls[0].pts = malloc(8 * sizeof(double));
-    double w[8] = {0, 1, 0, 0, 0.5, 0, 0.5, 1};
-    memcpy(sc.walls[0].pts, w, sizeof w);
-    CHECK(t_sim(&s, &sc) == 0, "setup");
+    jittered(&s, &sc, 0.02, 0.01, b, kern, visc, dens);
     Particles *P = &s.P;
-    for (int i = 0; i < P->n; i++)
-        if (P->kind[i] == KIND_FLUID) {
-            P->vx[i] = t_rand() - 0.5, P->vy[i] = t_rand() - 0.5;
-            P->x[i] += 0.01 * (t_rand() - 0.5), P->y[i] += 0.01 * (t_rand() - 0.5);
-            P->rho[i] *= 1.0 + 0.01 * (t_rand() - 0.5);
-        }
-    cells_rebuild(&s);
     int n = P->n;
     double *a = malloc(sizeof(double) * 4 * (size_t)n);
     forces_compute_mode(&s, 0);
@@ -91,29 +106,6 @@ static void sym_vs_gather(BoundaryKind b, KernelKind kern, ViscKind visc, Densit
     CHECK(ea < 1e-12 * amax && ed < 1e-12 * dmax && em < 1e-12, "symmetric and gather loops differ");
     free(a);
     sim_free(&s);
-}
-
-/* a jittered, moving block of fluid beside a wall polyline, its cells built */
-static void jittered(Sim *s, Scene *sc, double dx)
-{
-    t_scene(sc, 0.5, dx, 9.81, 0.0);
-    sc->boundary = BOUNDARY_DYNAMIC, sc->kernel = KERNEL_WENDLAND_C2, sc->visc = VISC_LAMINAR;
-    sc->density = DENSITY_DELTA, sc->nu = 1e-3;
-    sc->nwalls = 1;
-    sc->walls = calloc(1, sizeof(Wall));
-    sc->walls[0].nv = 4;
-    sc->walls[0].pts = malloc(8 * sizeof(double));
-    double w[8] = {0, 1, 0, 0, 0.5, 0, 0.5, 1};
-    memcpy(sc->walls[0].pts, w, sizeof w);
-    CHECK(t_sim(s, sc) == 0, "setup");
-    Particles *P = &s->P;
-    for (int i = 0; i < P->n; i++)
-        if (P->kind[i] == KIND_FLUID) {
-            P->vx[i] = t_rand() - 0.5, P->vy[i] = t_rand() - 0.5;
-            P->x[i] += 0.3 * dx * (t_rand() - 0.5), P->y[i] += 0.3 * dx * (t_rand() - 0.5);
-            P->rho[i] *= 1.0 + 0.01 * (t_rand() - 0.5);
-        }
-    cells_rebuild(s);
 }
 
 /* every pair the symmetric loop visits (i, j of i's half stencil, forces_pairs.h) has j in i's chunk or the
@@ -147,7 +139,7 @@ static void chunks_hold_the_stencil(void)
 {
     Scene sc;
     Sim s;
-    jittered(&s, &sc, 0.01);
+    jittered_weir(&s, &sc, 0.01);
     forces_chunks(&s);
     const int n = s.P.n, nch = s.nchunk;
     int ordered = s.chunk[0] == 0 && s.chunk[nch] == n;
@@ -173,7 +165,7 @@ static void threads_bit_identical(void)
     const int saved = omp_get_max_threads();
     for (int v = 0; v < 2; v++) {
         t_seed = 777ULL;
-        jittered(&s[v], &sc[v], 0.01);
+        jittered_weir(&s[v], &sc[v], 0.01);
     }
     const int n = s[0].P.n;
     double *ref = malloc(sizeof(double) * 4 * (size_t)n);
