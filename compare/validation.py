@@ -10,12 +10,14 @@ settled head, the core-seconds, the particle books, and the commit and date of t
 the nappes of every settled run over its settled window (compare.analysis + compare.scores, as the report):
 the RMS distance of the upper and lower nappe from Eqs. 1 and 2 (in units of the run's own head h), and the
 lower nappe's apex against Eq. 2's and the WES crest's. A third pairs each SPH run that differs from another of
-the same discharge and spacing in one setting only (CFL, P, start, scheme or the whole preset, threads)
+the same discharge and spacing in one setting only (CFL, the speed of sound, P, start, scheme or the whole preset)
 with that base: the levers
 of the cost, each measured on its own (its head against the base's, and the core-seconds of both). A fourth
 gives the head's convergence in the resolution: the observed order, the extrapolated head and the GCI of each
 sequence of runs that differ in their resolution only (compare.convergence); a fifth the memory of the start:
-the heads of the runs that differ in their start only.
+the heads of the runs that differ in their start only; a sixth the cheapest run of each solver and discharge
+within 1 % of the band (a mapped start paying for the runs it was mapped from); the last the state of each SPH
+nappe (compare.nappe_state: its pressure, the share under suction, its thickness, the wall's push at the crest).
 
 The page's record (``-o`` with .json: docs/validation.json) holds every row it shows; the next page carries the
 recorded rows of the runs it does not read (their directories are on another machine, or gone), marked so, and a
@@ -30,23 +32,36 @@ import datetime as _dt
 import json
 import math
 import sys
+from collections.abc import Container
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .analysis import analyse
+from .nappe_state import CREST_ZONE, JET_ZONE, SUCTION, nappe_state
 from .convergence import describe, extrapolate_two, fit_order
 from .readers import RunError, read_run
 from .scores import score_run
 from weirlab import rundir
 from weirlab.readers import MAPPED_REGION_PREFIX
 from weirlab.reference import MEASURED_HEAD, PAPER_SPH, WEIR_HEIGHT, band_error, weir_band
+from weirlab.sound import MACH_RULE
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = REPO / "docs" / "validation.md"
 TAIL_S = 6.0  # [s] mean over the last TAIL_S of a run that ran its whole t_end (a fixed-length run)
 NAPPE_FRAMES = 20  # frames of the settled window the nappes are scored on (evenly spread)
+
+SETTING_DEFAULTS = {"mach": MACH_RULE}  # a recorded row without the key: its run was made before the key, by the rules
+
+
+def mach_of(phys: dict) -> float:
+    """the speed-of-sound lever of an SPH run: v_max / c0 of its fastest expected particle (physics.c0_vmax, the
+    weir's v_fall), MACH_RULE where c0 is at least the rules' 10 v_max (the automatic rules: a faster sound only
+    costs time steps)"""
+    c0, vmax = phys.get("c0") or 0.0, phys.get("c0_vmax") or 0.0
+    return round(max(MACH_RULE, vmax / c0), 3) if c0 > 0 and vmax > 0 else MACH_RULE
 
 
 @dataclass
@@ -102,6 +117,8 @@ def row_from_json(d: dict) -> Row:
     unknown = set(d) - set(Row.__dataclass_fields__)
     if unknown:
         raise ValueError(f"unknown row fields {sorted(unknown)}")
+    if d.get("settings") is not None:
+        d["settings"] = {**SETTING_DEFAULTS, **d["settings"]}
     d["family"] = (sph_family(d["settings"], d.get("level")) if d.get("settings") is not None
                    else tuple(tuple(kv) for kv in d.get("family") or ()))
     if d.get("band") is not None:
@@ -214,10 +231,16 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
     nappe = None
     if st.settled and nappe_frames > 0:
         try:
-            sc = score_run(analyse(run, max_frames=nappe_frames))
+            a = analyse(run, max_frames=nappe_frames)
+            sc = score_run(a)
             nappe = {"frames": sc.n_frames, "upper": sc.upper.rms if sc.upper else None,
                      "lower": sc.lower.rms if sc.lower else None, "apex": sc.apex, "apex_eq2": sc.apex_eq2,
                      "apex_wes": sc.apex_wes}
+            up = a.profiles.stat("upper")[0]
+            j = int(np.argmin(np.abs(a.profiles.x + a.head)))  # x = -h: Eq. 1's upstream end, in the drawdown
+            nappe["level_minus_h"] = float(up[j]) if math.isfinite(up[j]) else None
+            if run.solver == "sph":
+                nappe["state"] = nappe_state(a).to_json()
         except (RunError, OSError, ValueError) as exc:
             nappe = {"error": str(exc)}
     settings = _settings(num, P, start, s) if run.solver == "sph" else None
@@ -252,6 +275,7 @@ LEVER_KEYS = ("preset", *SCHEME_KEYS, "cfl", "h_over_dx")
 def _settings(num: dict, P: float, start: str, s: dict) -> dict:
     """what may differ between two SPH runs of one discharge and spacing: a lever of the cost"""
     out = {k: num.get(k) for k in LEVER_KEYS}
+    out["mach"] = mach_of(s.get("physics") or {})
     begin, _, inflow = start.partition(", ")
     out.update({"P": round(P, 6), "start": begin, "inflow": inflow, "threads": s.get("threads")})
     return out
@@ -400,6 +424,91 @@ def start_memory(rows: list[Row]) -> list[list[Row]]:
     return sorted(out, key=lambda g: (g[0].Q, -g[0].resolution, g[0].run))
 
 
+WITHIN = 0.01  # [-] the distance to the band of a head the cheapest-run table counts as on the weir equations
+
+
+def source_of(row: Row, names: Container[str] = frozenset()) -> str | None:
+    """The run a mapped start began from, by its name (<name>-from-<source>[-after<s>][-mach<M>]; sph.__main__
+    .run_name): of the source's name with and without the suffixes, the longest that is among names (else the
+    shortest); None for a run that was not mapped"""
+    if "-from-" not in row.run:
+        return None
+    cands = [row.run.split("-from-", 1)[1]]
+    for suffix in ("-mach", "-after"):  # the suffixes run_name appends after the source's name, last first
+        head, sep, tail = cands[-1].rpartition(suffix)
+        if sep and tail and tail.replace(".", "", 1).isdigit():
+            cands.append(head)
+    return next((c for c in cands if c in names), cands[-1])
+
+
+def chain_cost(row: Row, by_name: dict[str, Row]) -> tuple[float | None, list[str]]:
+    """The core-seconds of a run and of the runs its start was mapped from (a chain), and their names; None
+    where one of them is not on the page (its cost is unknown)"""
+    total, names, r = 0.0, [], row
+    while r is not None and r.run not in names:
+        if r.core_s is None:
+            return None, names
+        total += r.core_s
+        names.append(r.run)
+        src = source_of(r, by_name.keys())
+        if src is None:
+            return total, names
+        r = by_name.get(src)
+    return (None if r is None else total), names
+
+
+def cheapest_within(rows: list[Row], within: float = WITHIN) -> list[tuple[Row, float, list[str], int, int]]:
+    """Per discharge and solver, the run of the least core-seconds (its own and its start's chain) whose head
+    (the tail mean where it ran on, else the settled head) is within `within` of the weir-equation band at its
+    own P: (run, core-s of the chain, the chain's runs, and of the runs of its solver, discharge and resolution:
+    those within, those with a head)"""
+    by_name = {r.run: r for r in rows if r.solver == "SPH"}
+    groups: dict[tuple, list[tuple[Row, float, list[str]]]] = {}
+    counts: dict[tuple, list[int]] = {}
+    for r in rows:
+        h = r.tail if r.tail is not None else r.head
+        if r.Q is None or h is None or r.band is None:
+            continue
+        e = band_error(h, r.band)
+        c = counts.setdefault((round(r.Q, 6), r.solver, round(r.resolution, 9)), [0, 0])
+        c[1] += 1
+        if e is None or abs(e) > within:
+            continue
+        c[0] += 1
+        cost, chain = chain_cost(r, by_name) if r.solver == "SPH" else (r.core_s, [r.run])
+        if cost is not None:
+            groups.setdefault((round(r.Q, 6), r.solver), []).append((r, cost, chain))
+    out = []
+    for key in sorted(groups):
+        r, cost, chain = min(groups[key], key=lambda g: (g[1], g[0].run))
+        n_in, n = counts[(*key, round(r.resolution, 9))]
+        out.append((r, cost, chain, n_in, n))
+    return out
+
+
+def _render_cheapest(found: list[tuple[Row, float, list[str], int, int]]) -> list[str]:
+    if not found:
+        return []
+    lines = ["## The cheapest run on the weir equations", "",
+             f"Per discharge and solver, the run of this page with the fewest core-seconds whose head (the tail mean "
+             f"where it ran on past its settling, else the settled head) lies within {100 * WITHIN:g} % of the "
+             "weir-equation band at its own P. A start mapped from another run counts the core-seconds of the "
+             "runs it was mapped from as well (the chain, named). The last column counts the runs of that solver, "
+             "discharge and resolution that land within it: a resolution whose runs land within by chance is "
+             "cheap but not reliable.", ""]
+    hdr = ["Q [l/s]", "solver", "run", "dx / cell [m]", "head [m]", "vs band at own P", "core-s (chain)",
+           "runs at its dx within / all"]
+    lines.append("| " + " | ".join(hdr) + " |")
+    lines.append("|" + "---|" * len(hdr))
+    for r, cost, chain, n_in, n in found:
+        h = r.tail if r.tail is not None else r.head
+        lines.append("| " + " | ".join([
+            _f(r.Q * 1000, ".0f"), r.solver, r.run, f"{r.resolution:g}", _f(h), _pct(band_error(h, r.band)),
+            f"{cost:.0f}" + (f" ({' + '.join(chain)})" if len(chain) > 1 else ""), f"{n_in} / {n}"]) + " |")
+    lines.append("")
+    return lines
+
+
 def _render_start_memory(groups: list[list[Row]]) -> list[str]:
     if not groups:
         return []
@@ -408,8 +517,12 @@ def _render_start_memory(groups: list[list[Row]]) -> list[str]:
              "at rest up to the level z - P above the crest) at different levels, and the warm start (the weir "
              "equations' level and nappe). A model without memory of its start settles to one head from each: the "
              "spread is (largest - smallest) / mean, of the settled heads and, where two or more runs ran on past "
-             "their settling, of their tail means.", ""]
-    hdr = ["Q [l/s]", "dx [m]", "runs", "starts", "settled heads [m]", "spread", "tail heads [m]", "tail spread"]
+             "their settling, of their tail means. Beside them the time-mean surface at x = -h (h the run's head; "
+             "Eq. 1's upstream end, in the drawdown towards the crest) over the settled window: where those agree "
+             "and the heads at the gauge do not, the runs pass the discharge over the crest alike and differ in "
+             "the reservoir between the gauge and the crest (its surface slope).", ""]
+    hdr = ["Q [l/s]", "dx [m]", "runs", "starts", "settled heads [m]", "spread", "tail heads [m]", "tail spread",
+           "surface at x = -h [m]", "spread at -h"]
     lines.append("| " + " | ".join(hdr) + " |")
     lines.append("|" + "---|" * len(hdr))
     spread = lambda v: f"{100 * (max(v) - min(v)) / (sum(v) / len(v)):.1f} %" if len(v) >= 2 else "-"  # noqa: E731
@@ -418,9 +531,11 @@ def _render_start_memory(groups: list[list[Row]]) -> list[str]:
         tails = [r.tail for r in g if r.tail is not None]
         starts = [r.settings["start"].split(" (")[0] + (f" at {r.level:g} m" if r.level is not None else "")
                   for r in g]
+        near = [(r.nappe or {}).get("level_minus_h") for r in g]
         lines.append("| " + " | ".join([
             _f(g[0].Q * 1000, ".0f"), f"{g[0].resolution:g}", ", ".join(r.run for r in g), "; ".join(starts),
-            " / ".join(_f(h) for h in heads), spread(heads), " / ".join(_f(r.tail) for r in g), spread(tails)]) + " |")
+            " / ".join(_f(h) for h in heads), spread(heads), " / ".join(_f(r.tail) for r in g), spread(tails),
+            " / ".join(_f(v) for v in near), spread([v for v in near if v is not None])]) + " |")
     lines.append("")
     return lines
 
@@ -475,6 +590,7 @@ def render(rows: list[Row]) -> str:
     lines += _render_levers(compare_levers(rows))
     lines += _render_convergence(convergence_sequences(rows))
     lines += _render_start_memory(start_memory(rows))
+    lines += _render_cheapest(cheapest_within(rows))
     if not any(r.nappe for r in rows):
         return "\n".join(lines)
     lines += ["## Nappes", "",
@@ -501,7 +617,42 @@ def render(rows: list[Row]) -> str:
                                         _f(n["upper"], ".3f"), _f(n["lower"], ".3f"), ap(n["apex"]),
                                         ap(n["apex_eq2"]), ap(n["apex_wes"])]) + " |")
     lines.append("")
+    lines += _render_nappe_state(sorted(rows, key=key))
     return "\n".join(lines)
+
+
+def _render_nappe_state(rows: list[Row]) -> list[str]:
+    rows = [r for r in rows if r.nappe and r.nappe.get("state")]
+    if not rows:
+        return []
+    lines = ["## The nappe's state (SPH)", "",
+             "What the water in each settled SPH nappe feels, read off its fluid particles over the settled window "
+             "(compare/nappe_state.py): in the crest zone "
+             f"({CREST_ZONE[0]:g} <= x/h < {CREST_ZONE[1]:g}) and in the jet ({JET_ZONE[0]:g} <= x/h < {JET_ZONE[1]:g}), "
+             "between 0.3 h below Eq. 2 and 0.3 h above Eq. 1, the mean pressure, its 5 % quantile and the share of "
+             f"the particles under suction (p < -{SUCTION:g} rho0 g h); the thickness of the nappe (upper minus lower "
+             "of the time-mean profiles) at x = 0.5 h and 1.0 h in units of h, beside Eqs. 1-2's; and the mean pressure "
+             "of the wall particles within 2 h of the crest (dynamic walls; `-` for walls that carry none). A "
+             "ventilated nappe is a free jet at about the atmosphere's pressure: suction in it is the model's, not "
+             "the flow's (the tensile side of the equation of state), and draws the jet in towards the weir.", ""]
+    hdr = ["run", "Q [l/s]", "dx [m]", "scheme", "head [m]", "crest p mean / q05 [kPa]", "crest suction",
+           "jet p mean / q05 [kPa]", "jet suction", "thickness / h at 0.5 h, 1.0 h (Eqs. 1-2)",
+           "wall p at the crest [kPa]"]
+    lines.append("| " + " | ".join(hdr) + " |")
+    lines.append("|" + "---|" * len(hdr))
+    kpa = lambda v: _f(None if v is None or not math.isfinite(v) else v / 1000.0, ".2f")  # noqa: E731
+    for r in rows:
+        s = r.nappe["state"]
+        c, j = s["crest"], s["jet"]
+        th = " / ".join(_f(s["thickness"].get(k), ".3f") for k in sorted(s["thickness"], key=float))
+        te = " / ".join(_f(s["thickness_eq"].get(k), ".3f") for k in sorted(s["thickness_eq"], key=float))
+        lines.append("| " + " | ".join([
+            r.run, _f(r.Q * 1000 if r.Q else None, ".0f"), f"{r.resolution:g}", r.scheme.split(" (")[0],
+            _f(r.head), f"{kpa(c['p_mean'])} / {kpa(c['p_q05'])}", _pct(c["suction"]).lstrip("+"),
+            f"{kpa(j['p_mean'])} / {kpa(j['p_q05'])}", _pct(j["suction"]).lstrip("+"), f"{th} ({te})",
+            kpa(s["wall_p_crest"])]) + " |")
+    lines.append("")
+    return lines
 
 
 def _val(x) -> str:
@@ -514,7 +665,8 @@ def _render_levers(levers: list[Lever]) -> list[str]:
     lines = ["## Levers of the cost", "",
              "Each SPH run that differs from another of the same discharge and spacing in one setting only (the other "
              "holding the setting's usual value, the most common on this page; a run of another preset that differs "
-             "in the scheme keys only, kernel, viscosity, boundary, density and integrator, counts as one lever: the preset), beside that base: the head each "
+             "in the scheme keys only, kernel, viscosity, boundary, density and integrator, counts as one lever: the preset; "
+             "mach is the speed-of-sound lever, v_max / c0 of the fastest expected particle, 0.1 by the automatic rules), beside that base: the head each "
              "gives (the tail mean where the run ran on past its settling, else the settled head), their difference, the lever's head against the band at its own P, "
              "the simulated time to the settled head, the core-seconds and their ratio (base / lever: above 1 the "
              "lever is cheaper), and the largest density error of each. Of several bases, the one that ran nearest "

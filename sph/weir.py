@@ -29,6 +29,7 @@ from weirlab.reference import CASES as TABLE1
 from weirlab.reference import LOWER_RANGE, lower_nappe, measured_head, paper_sph, upper_nappe
 from weirlab.reference import weir_equation_head as _weq_head
 from weirlab.settle import RULE
+from weirlab.sound import MACH_RULE
 
 from . import schema as _schema
 from . import scene as _scene
@@ -328,6 +329,8 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     if rule == "fall":
         # the still reservoir needs only c0 >= 10 sqrt(g H) for a hydrostatic compression g H / c0^2 <= 1 %
         c0 = 10.0 * max(v_fall, math.sqrt(g * (y_top - y_floor)))
+    if w["mach"] > MACH_RULE:  # the lever: a slower sound, c0 = v_fall / mach, dt = cfl h / c0 grows with it
+        c0 = v_fall / w["mach"]
     info = {"case": case, "Q": Q, "q": q, "z": z, "level": level, "start": start, "domain": dom, "c0_rule": rule,
             "v_fall": v_fall, "params": prm, "geometry": str(geo_path), "y_down": y_down,
             "measured": measured_head(Q),

@@ -69,7 +69,8 @@ def test_nappe_table_scores_the_settled_window_against_eqs_1_and_2(tmp_path):
 def _row(name: str, Q=0.156, dx=0.04, head=0.557, core_s=100.0, mtime=0.0, level=0.2, tail=None,
          **changes) -> "Row":
     from compare.validation import Row
-    settings = {"preset": "improved", "cfl": 0.2, "P": 2.0, "start": "table (at rest)", "inflow": "", "threads": 1}
+    settings = {"preset": "improved", "cfl": 0.2, "mach": 0.1, "P": 2.0, "start": "table (at rest)", "inflow": "",
+                "threads": 1}
     settings.update(changes)
     family = tuple(sorted((k, repr(v)) for k, v in {**settings, "level": level}.items()))  # as read_row
     return Row(name, "SPH", "", Q, settings["P"], "trim", dx, "-", settings["start"], "steady", head, 10.0, 10.0,
@@ -210,3 +211,59 @@ def test_the_record_carries_the_rows_of_runs_that_are_not_here(tmp_path):
     before = out.read_text()
     assert main_validation([str(a), "-o", str(out), "--nappe-frames", "0"]) == 2
     assert out.read_text() == before
+
+
+def test_the_speed_of_sound_is_a_lever_and_old_records_read_as_the_rule():
+    """mach = v_max / c0 of the fastest expected particle: 0.1 for every c0 of the automatic rules (10 v_max or
+    more), the ratio where a run set a slower sound (physics.c0). A lowered c0 pairs with its base as one lever,
+    and a recorded row made before the key reads as the rule's 0.1, in the family of a run read today."""
+    from compare.validation import Row, compare_levers, mach_of, render, row_from_json, row_to_json, sph_family
+    assert mach_of({"c0": 57.75, "c0_vmax": 5.775}) == 0.1       # the trimmed weir's fall rule
+    assert mach_of({"c0": 85.0, "c0_vmax": 7.0}) == 0.1          # the full domain's, c0 > 10 v_fall
+    assert mach_of({"c0": 28.875, "c0_vmax": 5.775}) == 0.2
+    assert mach_of({"c0": 30.0}) == 0.1                          # no v_max recorded: the rule
+    rows = [_row("base", mach=0.1, mtime=1000.0, core_s=140.0, head=0.5571),
+            _row("slow-sound", mach=0.2, mtime=1001.0, core_s=70.0, head=0.5560)]
+    (lv,) = compare_levers(rows)
+    assert (lv.run.run, lv.key, lv.base.run) == ("slow-sound", "mach", "base")
+    row = next(ln for ln in render(rows).splitlines() if ln.startswith("| slow-sound ") and "mach:" in ln)
+    assert "mach: 0.1 -> 0.2" in row and "2.00x" in row
+    old = row_to_json(_row("old", dx=0.02))
+    del old["settings"]["mach"]
+    assert isinstance(row_from_json(old), Row)
+    new = _row("new", dx=0.02)
+    assert row_from_json(old).family == sph_family(new.settings, new.level)
+
+
+def test_the_cheapest_run_on_the_weir_equations_counts_the_chain_of_a_mapped_start():
+    """Per discharge and solver the run of the fewest core-seconds within 1 % of the band at its own P; a mapped
+    start pays for the run it was mapped from (named -from-<run>, the -after / -mach suffixes stripped)."""
+    from compare.validation import _render_cheapest, cheapest_within, source_of
+    lo, hi = band(0.156, 2.0)
+    mid = 0.5 * (lo + hi)
+    rows = [_row("A2-dx0.04-trim", head=0.97 * lo, core_s=100.0),                    # outside: -3 %
+            _row("A2-dx0.02-trim", dx=0.02, head=mid, core_s=900.0),
+            _row("A2-dx0.01-trim-from-A2-dx0.04-trim-after0-mach0.2", dx=0.01, head=mid, core_s=700.0,
+                 start="mapped (another run's state)", mach=0.2),                   # 700 + 100 = 800 < 900
+            _row("B1-dx0.02-trim", Q=0.089, dx=0.02, head=1.02 * band(0.089, 2.0)[1], core_s=50.0)]  # outside
+    assert source_of(rows[2]) == "A2-dx0.04-trim" and source_of(rows[1]) is None
+    (found,) = cheapest_within(rows)
+    r, cost, chain, n_in, n = found
+    assert r.run == rows[2].run and cost == 800.0 and chain == [rows[2].run, "A2-dx0.04-trim"] and (n_in, n) == (1, 1)
+    orphan = _row("A2-dx0.01-trim-from-gone", dx=0.01, head=mid, core_s=10.0, start="mapped (another run's state)")
+    assert cheapest_within(rows[1:2] + [orphan])[0][0].run == "A2-dx0.02-trim"  # a chain of unknown cost: left out
+    text = "\n".join(_render_cheapest([found]))
+    assert "800 (A2-dx0.01-trim-from-A2-dx0.04-trim-after0-mach0.2 + A2-dx0.04-trim)" in text
+    ran_on = _row("A2-dx0.02-trim-after0", dx=0.02)
+    assert source_of(_row("A2-dx0.01-trim-from-A2-dx0.02-trim-after0", dx=0.01), {ran_on.run}) == ran_on.run
+
+
+def test_the_surface_at_minus_h_is_read_off_the_settled_window(tmp_path):
+    """The start-memory table's surface at x = -h: the time-mean upper profile there, Eq. 1's upstream end for a
+    body that follows Eq. 1 (within a spacing), and a body shifted by s reads s higher."""
+    from weirlab.reference import upper_nappe
+    h, dx = 0.5, 0.02
+    for name, s in (("A2-dx0.02-trim", 0.0), ("A2-dx0.02-trim-up", 0.04)):
+        run = write_sph_run(tmp_path / name, h=h, dx=dx, Q=0.156, P=2.0, shifts=[s] * 3)
+        r = read_row(run, nappe_frames=3)
+        assert r.nappe["level_minus_h"] == pytest.approx((upper_nappe(-1.0) + s) * h, abs=dx)

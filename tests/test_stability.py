@@ -541,3 +541,32 @@ def test_finest_resolution_the_machine_allows(tmp_path):
     assert np.isfinite(p["vmax"]).all() and p["rho_err"].max() < 0.05
     print(f"dx 0.01 trim: {s['particles']['fluid_initial']} fluid particles, "
           f"{s['particle_steps_per_s']:.3g} particle-steps/s, dt {s['dt_min']:.3g} s")
+
+
+def test_a_falling_sheet_loses_its_pressure_with_delta_sph_and_not_without(tmp_path):
+    """A sheet of water H = 0.2 m thick falling freely has zero pressure in the exact solution (a free jet, as a
+    ventilated nappe). Started hydrostatic, the improved preset's delta-SPH (with its hydrostatic term) lets the
+    pressure decay to within 1 % of rho0 g H in 0.6 s; the paper preset (continuity density, no diffusion) keeps
+    it ringing, under suction at times by more than 5 % of rho0 g H (sph/WEIR.md, the paper's formulation)."""
+    import pyvista as pv
+    H = 0.2
+    scale = RHO0 * G * H  # [Pa]
+    out = {}
+    for name in ("improved", "paper"):
+        sc = scene([[0, 0], [0.6, 0], [0.6, H], [0, H]], H, [[[-1.0, -2.4], [2.0, -2.4]]], [-1.2, -2.6, 2.2, 0.6],
+                   0.02, 0.6, probes=[("sheet", 0.3)], physics={"c0": 40.0}, **PRESETS[name])
+        d = tmp_path / name
+        r = run_core(d, sc)
+        assert r.returncode == 0 and summary(d)["status"] == "completed", r.stderr
+        reader = pv.get_reader(str(d / "series.pvd"))
+        ps = []
+        for t in reader.time_values:
+            reader.set_active_time_value(t)
+            m = reader.read()[0]
+            ps.append((float(t), np.asarray(m["pressure"]).ravel()[np.asarray(m["kind"]).ravel() == 0]))
+        out[name] = ps
+        assert ps[0][1].mean() > 0.4 * scale  # the hydrostatic start
+    t_last, p_last = out["improved"][-1]
+    assert t_last > 0.55 and abs(p_last.mean()) < 0.01 * scale and p_last.std() < 0.01 * scale
+    assert min(p.mean() for t, p in out["paper"] if t >= 0.1) < -0.05 * scale
+    assert out["paper"][-1][1].std() > 5 * p_last.std()

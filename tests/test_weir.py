@@ -219,3 +219,23 @@ def test_the_weir_scene_takes_the_paper_and_the_steady_rule_from_weirlab():
     b = W.build(S.load(SCENE, ['weir.case="B1"']), SCENE)
     assert b.info["measured"] == measured_head(CASES["B1"].Q) and b.info["h_sph_paper"] == CASES["B1"].head
     assert b.probes[0]["x"] == W.read_geo(GEO).params["x_gauge"]
+
+
+def test_the_mach_lever_sets_the_speed_of_sound_from_the_fall_speed():
+    """weir.mach = v_fall / c0: 0.1 keeps each domain's rule (trimmed: 10 max(v_fall, sqrt(g H)); full: the core's
+    automatic rule), above 0.1 the scene carries c0 = v_fall / mach for either domain, and the run is named for
+    it; out of [0.1, 0.5] the key fails at input."""
+    from sph.__main__ import run_name
+    base = _resolve('weir.case="A2"')
+    v_fall, c0 = base["physics"]["c0_vmax"], base["physics"]["c0"]
+    assert c0 == pytest.approx(10.0 * v_fall)  # trimmed: the jet at the outlet is the fastest particle
+    slow = _resolve('weir.case="A2"', "weir.mach=0.2")
+    assert slow["physics"]["c0"] == pytest.approx(v_fall / 0.2) and slow["physics"]["c0_vmax"] == v_fall
+    full = _resolve('weir.case="A2"', 'weir.domain="full"', "weir.mach=0.25")
+    assert full["physics"]["c0"] == pytest.approx(full["physics"]["c0_vmax"] / 0.25)
+    assert not _resolve('weir.case="A2"', 'weir.domain="full"')["physics"].get("c0")  # the core's rule
+    for bad in ("0.05", "0.6"):
+        with pytest.raises(S.SceneError, match="weir.mach"):
+            _resolve('weir.case="A2"', f"weir.mach={bad}")
+    assert run_name("A2", 0.02, "trim", mach=0.2) == "A2-dx0.02-trim-mach0.2"
+    assert run_name("A2", 0.02, "trim", mach=0.1) == "A2-dx0.02-trim"
