@@ -31,7 +31,7 @@ MARGIN = 0.3  # [h] the band around Eqs. 1-2 the particles are taken from
 SUCTION = 0.01  # [rho0 g h] a particle below -SUCTION rho0 g h is under suction
 STATIONS = (0.5, 1.0)  # [x/h] where the thickness is read
 FRAMES = 10  # frames of the settled window read (evenly spread)
-RHO0 = 1000.0  # [kg/m^3] the weir scene's physics.rho0
+RHO0 = 1000.0  # [kg/m^3] physics.rho0 of a run whose summary.json does not record it
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,8 @@ class NappeState:
         return clean(asdict(self))
 
 
-def _zone(x: np.ndarray, y: np.ndarray, p: np.ndarray, rho: np.ndarray, h: float, zone: tuple[float, float]) -> Zone:
+def _zone(x: np.ndarray, y: np.ndarray, p: np.ndarray, rho: np.ndarray, h: float, rho0: float,
+          zone: tuple[float, float]) -> Zone:
     xh, yh = x / h, y / h
     sel = (xh >= zone[0]) & (xh < zone[1])
     sel &= (yh > lower_nappe(np.clip(xh, 0.0, None)) - MARGIN) & (yh < upper_nappe(xh) + MARGIN)
@@ -69,8 +70,8 @@ def _zone(x: np.ndarray, y: np.ndarray, p: np.ndarray, rho: np.ndarray, h: float
     if n == 0:
         return Zone(0, math.nan, math.nan, math.nan, math.nan)
     ps = p[sel]
-    return Zone(n, float(ps.mean()), float(np.quantile(ps, 0.05)), float(np.mean(ps < -SUCTION * RHO0 * G * h)),
-                float(np.mean(rho[sel] / RHO0 - 1.0)))
+    return Zone(n, float(ps.mean()), float(np.quantile(ps, 0.05)), float(np.mean(ps < -SUCTION * rho0 * G * h)),
+                float(np.mean(rho[sel] / rho0 - 1.0)))
 
 
 def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
@@ -82,7 +83,8 @@ def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
     idx = a.frames
     if idx.size > frames:
         idx = idx[np.unique(np.linspace(0, idx.size - 1, frames).round().astype(int))]
-    support = 2.0 * (run.h_over_dx or 1.3) * run.resolution
+    rho0 = float((run.summary.get("physics") or {}).get("rho0", RHO0))
+    support = 2.0 * run.h_over_dx * run.resolution  # the kernel's reach (an SPH run always has h / dx)
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("x", "y", "p", "rho")}
     wall: list[float] = []
     for i in idx:
@@ -105,5 +107,5 @@ def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
         j = int(np.argmin(np.abs(st.x - s * h)))
         thick[f"{s:g}"] = float((up[j] - lo[j]) / h)
         thick_eq[f"{s:g}"] = float(upper_nappe(s) - lower_nappe(s))
-    return NappeState(int(idx.size), _zone(x, y, p, rho, h, CREST_ZONE), _zone(x, y, p, rho, h, JET_ZONE), thick,
-                      thick_eq, float(np.mean(wall)) if wall else math.nan)
+    return NappeState(int(idx.size), _zone(x, y, p, rho, h, rho0, CREST_ZONE), _zone(x, y, p, rho, h, rho0, JET_ZONE),
+                      thick, thick_eq, float(np.mean(wall)) if wall else math.nan)

@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import analyse
-from .nappe_state import CREST_ZONE, JET_ZONE, SUCTION, nappe_state
+from .nappe_state import CREST_ZONE, JET_ZONE, MARGIN, STATIONS, SUCTION, nappe_state
 from .convergence import describe, extrapolate_two, fit_order
 from .readers import RunError, read_run
 from .scores import score_run
@@ -95,6 +95,11 @@ class Row:
     family: tuple = ()  # every setting but the resolution: runs of one family form a convergence sequence
     level: float | None = None  # SPH table start: the initial level above the crest [m] (z - P)
     carried: bool = False  # from the page's record (RECORD): its run directory is not among those read
+
+    @property
+    def best_head(self) -> float | None:
+        """the tail mean where the run ran on past its settling (the later, better head), else the settled head"""
+        return self.tail if self.tail is not None else self.head
 
 
 RECORD_SUFFIX = ".json"  # the page's record beside it (docs/validation.json): every row, to carry runs not here
@@ -466,7 +471,7 @@ def cheapest_within(rows: list[Row], within: float = WITHIN) -> list[tuple[Row, 
     groups: dict[tuple, list[tuple[Row, float, list[str]]]] = {}
     counts: dict[tuple, list[int]] = {}
     for r in rows:
-        h = r.tail if r.tail is not None else r.head
+        h = r.best_head
         if r.Q is None or h is None or r.band is None:
             continue
         e = band_error(h, r.band)
@@ -501,7 +506,7 @@ def _render_cheapest(found: list[tuple[Row, float, list[str], int, int]]) -> lis
     lines.append("| " + " | ".join(hdr) + " |")
     lines.append("|" + "---|" * len(hdr))
     for r, cost, chain, n_in, n in found:
-        h = r.tail if r.tail is not None else r.head
+        h = r.best_head
         lines.append("| " + " | ".join([
             _f(r.Q * 1000, ".0f"), r.solver, r.run, f"{r.resolution:g}", _f(h), _pct(band_error(h, r.band)),
             f"{cost:.0f}" + (f" ({' + '.join(chain)})" if len(chain) > 1 else ""), f"{n_in} / {n}"]) + " |")
@@ -629,14 +634,16 @@ def _render_nappe_state(rows: list[Row]) -> list[str]:
              "What the water in each settled SPH nappe feels, read off its fluid particles over the settled window "
              "(compare/nappe_state.py): in the crest zone "
              f"({CREST_ZONE[0]:g} <= x/h < {CREST_ZONE[1]:g}) and in the jet ({JET_ZONE[0]:g} <= x/h < {JET_ZONE[1]:g}), "
-             "between 0.3 h below Eq. 2 and 0.3 h above Eq. 1, the mean pressure, its 5 % quantile and the share of "
-             f"the particles under suction (p < -{SUCTION:g} rho0 g h); the thickness of the nappe (upper minus lower "
-             "of the time-mean profiles) at x = 0.5 h and 1.0 h in units of h, beside Eqs. 1-2's; and the mean pressure "
+             f"between {MARGIN:g} h below Eq. 2 and {MARGIN:g} h above Eq. 1, the mean pressure, its 5 % quantile and "
+             f"the share of the particles under suction (p < -{SUCTION:g} rho0 g h); the thickness of the nappe (upper "
+             f"minus lower of the time-mean profiles) at x = {' and '.join(f'{s:.1f} h' for s in STATIONS)} in units of "
+             "h, beside Eqs. 1-2's; and the mean pressure "
              "of the wall particles within 2 h of the crest (dynamic walls; `-` for walls that carry none). A "
              "ventilated nappe is a free jet at about the atmosphere's pressure: suction in it is the model's, not "
              "the flow's (the tensile side of the equation of state), and draws the jet in towards the weir.", ""]
     hdr = ["run", "Q [l/s]", "dx [m]", "scheme", "head [m]", "crest p mean / q05 [kPa]", "crest suction",
-           "jet p mean / q05 [kPa]", "jet suction", "thickness / h at 0.5 h, 1.0 h (Eqs. 1-2)",
+           "jet p mean / q05 [kPa]", "jet suction",
+           f"thickness / h at {', '.join(f'{s:.1f} h' for s in STATIONS)} (Eqs. 1-2)",
            "wall p at the crest [kPa]"]
     lines.append("| " + " | ".join(hdr) + " |")
     lines.append("|" + "---|" * len(hdr))
@@ -679,8 +686,7 @@ def _render_levers(levers: list[Lever]) -> list[str]:
     lines.append("|" + "---|" * len(hdr))
     for lv in levers:
         r, b = lv.run, lv.base
-        hr = r.tail if r.tail is not None else r.head  # a run that ran on: its tail is the later, better head
-        hb = b.tail if b.tail is not None else b.head
+        hr, hb = r.best_head, b.best_head
         lines.append("| " + " | ".join([
             r.run, f"{lv.key}: {_val(b.settings[lv.key])} -> {_val(r.settings[lv.key])}", b.run,
             _f(r.Q * 1000, ".0f"), f"{r.resolution:g}", f"{_f(hr)} ({_f(hb)})",

@@ -107,16 +107,17 @@ def summary(d: Path) -> dict:
     return json.loads((d / "summary.json").read_text())
 
 
-def frames(d: Path):
-    """(t, fluid xy) of every snapshot, read through series.pvd with pyvista."""
+def frames(d: Path, *fields: str):
+    """(t, fluid xy, and the fluid's values of each of fields) of every snapshot, read through series.pvd with
+    pyvista."""
     import pyvista as pv
 
     reader = pv.get_reader(str(d / "series.pvd"))
     for t in reader.time_values:
         reader.set_active_time_value(t)
         m = reader.read()[0]
-        kind = np.asarray(m["kind"]).ravel()
-        yield float(t), np.asarray(m.points)[kind == 0, :2]
+        fl = np.asarray(m["kind"]).ravel() == 0
+        yield (float(t), np.asarray(m.points)[fl, :2], *(np.asarray(m[f]).ravel()[fl] for f in fields))
 
 
 def energy(d: Path) -> tuple[np.ndarray, np.ndarray, float]:
@@ -548,7 +549,6 @@ def test_a_falling_sheet_loses_its_pressure_with_delta_sph_and_not_without(tmp_p
     ventilated nappe). Started hydrostatic, the improved preset's delta-SPH (with its hydrostatic term) lets the
     pressure decay to within 1 % of rho0 g H in 0.6 s; the paper preset (continuity density, no diffusion) keeps
     it ringing, under suction at times by more than 5 % of rho0 g H (sph/WEIR.md, the paper's formulation)."""
-    import pyvista as pv
     H = 0.2
     scale = RHO0 * G * H  # [Pa]
     out = {}
@@ -558,13 +558,7 @@ def test_a_falling_sheet_loses_its_pressure_with_delta_sph_and_not_without(tmp_p
         d = tmp_path / name
         r = run_core(d, sc)
         assert r.returncode == 0 and summary(d)["status"] == "completed", r.stderr
-        reader = pv.get_reader(str(d / "series.pvd"))
-        ps = []
-        for t in reader.time_values:
-            reader.set_active_time_value(t)
-            m = reader.read()[0]
-            ps.append((float(t), np.asarray(m["pressure"]).ravel()[np.asarray(m["kind"]).ravel() == 0]))
-        out[name] = ps
+        out[name] = ps = [(t, p) for t, _, p in frames(d, "pressure")]
         assert ps[0][1].mean() > 0.4 * scale  # the hydrostatic start
     t_last, p_last = out["improved"][-1]
     assert t_last > 0.55 and abs(p_last.mean()) < 0.01 * scale and p_last.std() < 0.01 * scale
