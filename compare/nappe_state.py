@@ -9,11 +9,17 @@ This module measures that, per run, over the frames of the settled window (the f
 - the crest zone, 0 <= x < 0.25 h, and the jet, 0.25 h <= x < 1.5 h (Eq. 2's range), each the fluid between
   0.3 h below Eq. 2 and 0.3 h above Eq. 1 (spray further off is left out): the mean pressure [Pa], its 5 %
   quantile, the share of particles under suction (p < -0.01 rho0 g h, the hydrostatic pressure of 1 % of the
-  head), the mean density error rho / rho0 - 1;
+  head), the mean density error rho / rho0 - 1, and the mean Bernoulli head E = y + |u|^2 / (2 g) + p / (rho0 g)
+  above the crest in units of h;
+- the same in the approach, the fluid column within 0.25 h of the head gauge (x = GAUGE_X): an inviscid flow
+  carries its approach's Bernoulli head (h plus the approach velocity's head) into the jet, so the jet's E
+  below the approach's is head lost on the way, to the scheme's dissipation or to suction in the nappe;
 - the nappe's thickness (upper minus lower nappe of the time-mean profiles, compare.surfaces) at x = 0.5 h and
   1.0 h, in units of h, beside Eqs. 1-2's;
-- the boundary particles' mean pressure within 2 h of the crest (dynamic walls carry a pressure; other walls
-  NaN): how hard the wall pushes on the water that turns over the crest.
+- how hard the wall pushes on the water that turns over the crest [Pa], over the wall within 2 h of the crest:
+  a dynamic wall's particles carry a pressure (their mean); a repulsive wall's (Monaghan 1994, sph/
+  boundary_repulsive.h) carry none, so its push is the Lennard-Jones force of those wall particles on the fluid,
+  m |f_i| summed over the fluid particles, per length of that wall (its particles times their spacing r0).
 """
 from __future__ import annotations
 
@@ -23,10 +29,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .analysis import Analysis
-from weirlab.reference import CREST, G, lower_nappe, upper_nappe
+from weirlab.reference import CREST, GAUGE_X, G, lower_nappe, upper_nappe
 
 CREST_ZONE = (0.0, 0.25)  # [x/h] the water turning over the crest
 JET_ZONE = (0.25, 1.5)  # [x/h] the free jet, to the end of Eq. 2's range
+APPROACH = 0.25  # [h] half-width of the approach column around the head gauge
 MARGIN = 0.3  # [h] the band around Eqs. 1-2 the particles are taken from
 SUCTION = 0.01  # [rho0 g h] a particle below -SUCTION rho0 g h is under suction
 STATIONS = (0.5, 1.0)  # [x/h] where the thickness is read
@@ -41,16 +48,18 @@ class Zone:
     p_q05: float  # [Pa] 5 % quantile
     suction: float  # [-] share of the samples with p < -SUCTION rho0 g h
     rho_err: float  # [-] mean rho / rho0 - 1
+    energy: float  # [h] mean Bernoulli head y + |u|^2 / (2 g) + p / (rho0 g) above the crest, over h
 
 
 @dataclass(frozen=True)
 class NappeState:
     frames: int
+    approach: Zone
     crest: Zone
     jet: Zone
     thickness: dict[str, float]  # "x/h" -> (upper - lower) / h of the mean profiles
     thickness_eq: dict[str, float]  # the same of Eqs. 1-2
-    wall_p_crest: float  # [Pa] mean pressure of the boundary particles within 2 h of the crest (NaN: none carry one)
+    wall_p_crest: float  # [Pa] the wall's push within 2 h of the crest (module doc; NaN: a wall that carries none)
 
     def to_json(self) -> dict:
         """a plain dict, NaN as None (the record is strict JSON)"""
@@ -61,17 +70,36 @@ class NappeState:
         return clean(asdict(self))
 
 
-def _zone(x: np.ndarray, y: np.ndarray, p: np.ndarray, rho: np.ndarray, h: float, rho0: float,
-          zone: tuple[float, float]) -> Zone:
-    xh, yh = x / h, y / h
-    sel = (xh >= zone[0]) & (xh < zone[1])
-    sel &= (yh > lower_nappe(np.clip(xh, 0.0, None)) - MARGIN) & (yh < upper_nappe(xh) + MARGIN)
+def _zone(x: np.ndarray, y: np.ndarray, p: np.ndarray, rho: np.ndarray, e: np.ndarray, h: float, rho0: float,
+          sel: np.ndarray) -> Zone:
     n = int(sel.sum())
     if n == 0:
-        return Zone(0, math.nan, math.nan, math.nan, math.nan)
+        return Zone(0, math.nan, math.nan, math.nan, math.nan, math.nan)
     ps = p[sel]
     return Zone(n, float(ps.mean()), float(np.quantile(ps, 0.05)), float(np.mean(ps < -SUCTION * rho0 * G * h)),
-                float(np.mean(rho[sel] / rho0 - 1.0)))
+                float(np.mean(rho[sel] / rho0 - 1.0)), float(np.mean(e[sel]) / h))
+
+
+def _in_nappe(x: np.ndarray, y: np.ndarray, h: float, zone: tuple[float, float]) -> np.ndarray:
+    """the particles of x/h in zone, between MARGIN below Eq. 2 and MARGIN above Eq. 1"""
+    xh, yh = x / h, y / h
+    sel = (xh >= zone[0]) & (xh < zone[1])
+    return sel & (yh > lower_nappe(np.clip(xh, 0.0, None)) - MARGIN) & (yh < upper_nappe(xh) + MARGIN)
+
+
+def repulsive_push(fluid: np.ndarray, wall: np.ndarray, D: float, r0: float, mass: float) -> float:
+    """The push [Pa] of repulsive wall particles at wall (n, 2) [m] on fluid particles at fluid (m, 2) [m] of
+    mass [kg/m]: sum_i mass |f_i|, f_i = sum_b D [(r0/r)^12 - (r0/r)^4] r_ib / r^2 for r < r0 (Monaghan 1994,
+    sph/boundary_repulsive.h; D [m^2/s^2], r0 [m]), over the wall's length n r0. NaN without wall particles."""
+    if len(wall) == 0:
+        return math.nan
+    d = fluid[:, None, :] - wall[None, :, :]  # r_ib
+    r2 = np.sum(d * d, axis=2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s2 = (r0 * r0 / r2) ** 2
+        k = np.where((r2 < r0 * r0) & (r2 > 0), D * (s2 ** 3 - s2) / r2, 0.0)
+    f = np.sum(k[:, :, None] * d, axis=1)  # per unit mass, on each fluid particle [m/s^2]
+    return float(mass * np.sum(np.hypot(f[:, 0], f[:, 1])) / (len(wall) * r0))
 
 
 def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
@@ -85,7 +113,10 @@ def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
         idx = idx[np.unique(np.linspace(0, idx.size - 1, frames).round().astype(int))]
     rho0 = float((run.summary.get("physics") or {}).get("rho0", RHO0))
     support = 2.0 * run.h_over_dx * run.resolution  # the kernel's reach (an SPH run always has h / dx)
-    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("x", "y", "p", "rho")}
+    num = run.summary.get("numerics") or {}
+    lj = (float(num["repulsive_D"]), float(num["repulsive_r0"]), float(num.get("mass", rho0 * run.resolution ** 2))) \
+        if num.get("boundary") == "repulsive" and "repulsive_D" in num and "repulsive_r0" in num else None
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("x", "y", "p", "rho", "u2")}
     wall: list[float] = []
     for i in idx:
         m = run.sph_particles(int(i))
@@ -93,13 +124,19 @@ def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
         xy = np.asarray(m.points)[:, :2] - np.asarray(CREST)
         p = np.asarray(m.point_data["pressure"], float)
         rho = np.asarray(m.point_data["density"], float)
+        u = np.asarray(m.point_data["velocity"], float)[:, :2]
         fl = kind == 0
-        for k, v in (("x", xy[fl, 0]), ("y", xy[fl, 1]), ("p", p[fl]), ("rho", rho[fl])):
+        for k, v in (("x", xy[fl, 0]), ("y", xy[fl, 1]), ("p", p[fl]), ("rho", rho[fl]),
+                     ("u2", np.sum(u[fl] ** 2, axis=1))):
             parts[k].append(v)
         near = (kind == 1) & (np.hypot(xy[:, 0], xy[:, 1]) < support)
-        if near.any() and np.any(p[near] != 0.0):
+        if lj is not None and near.any():
+            close = fl & (np.hypot(xy[:, 0], xy[:, 1]) < support + lj[1])
+            wall.append(repulsive_push(xy[close], xy[near], *lj))
+        elif near.any() and np.any(p[near] != 0.0):
             wall.append(float(p[near].mean()))
-    x, y, p, rho = (np.concatenate(parts[k]) for k in ("x", "y", "p", "rho"))
+    x, y, p, rho, u2 = (np.concatenate(parts[k]) for k in ("x", "y", "p", "rho", "u2"))
+    e = y + u2 / (2.0 * G) + p / (rho0 * G)  # [m] Bernoulli head above the crest
     st = a.profiles
     up, lo = st.stat("upper")[0], st.stat("lower")[0]
     thick, thick_eq = {}, {}
@@ -107,5 +144,8 @@ def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
         j = int(np.argmin(np.abs(st.x - s * h)))
         thick[f"{s:g}"] = float((up[j] - lo[j]) / h)
         thick_eq[f"{s:g}"] = float(upper_nappe(s) - lower_nappe(s))
-    return NappeState(int(idx.size), _zone(x, y, p, rho, h, rho0, CREST_ZONE), _zone(x, y, p, rho, h, rho0, JET_ZONE),
+    approach = np.abs(x - (GAUGE_X - CREST[0])) < APPROACH * h
+    return NappeState(int(idx.size), _zone(x, y, p, rho, e, h, rho0, approach),
+                      _zone(x, y, p, rho, e, h, rho0, _in_nappe(x, y, h, CREST_ZONE)),
+                      _zone(x, y, p, rho, e, h, rho0, _in_nappe(x, y, h, JET_ZONE)),
                       thick, thick_eq, float(np.mean(wall)) if wall else math.nan)

@@ -46,6 +46,25 @@ def nappe_score(x: np.ndarray, y: np.ndarray, h: float, which: str) -> NappeScor
                       float(ok.sum() / max(inside.sum(), 1)), int(ok.sum()))
 
 
+UPPER_REACHES = (-1.0, 0.0, 1.0, 2.0)  # [x/h] edges of the reaches of Eq. 1's range: approach, crest, jet
+LOWER_REACHES = (0.0, 0.75, 1.5)  # [x/h] edges of the reaches of Eq. 2's range: rising, falling
+
+
+def reach_bias(x: np.ndarray, y: np.ndarray, h: float, which: str) -> list[float | None]:
+    """The mean deviation y/h - Eq(x/h) [-] of a profile y(x) [m] on each reach of the equation's range
+    (UPPER_REACHES for 'upper' and Eq. 1, LOWER_REACHES for 'lower' and Eq. 2; > 0: above the equation):
+    where along the nappe a misfit lies. None for a reach without a station."""
+    eq, edges = (upper_nappe, UPPER_REACHES) if which == "upper" else (lower_nappe, LOWER_REACHES)
+    xh = np.asarray(x) / h
+    out: list[float | None] = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        inside = (xh > lo) & (xh < hi)
+        d = np.asarray(y)[inside] / h - eq(xh[inside])
+        d = d[np.isfinite(d)]
+        out.append(float(d.mean()) if d.size else None)
+    return out
+
+
 def apex(x: np.ndarray, y: np.ndarray, h: float) -> tuple[float, float] | None:
     """The highest point (x/h, y/h) of a lower-nappe profile inside 0 < x/h < 1.5, refined by a parabola
     through the top station and its neighbours; None if the profile has no interior maximum."""

@@ -39,10 +39,10 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import analyse
-from .nappe_state import CREST_ZONE, JET_ZONE, MARGIN, STATIONS, SUCTION, nappe_state
+from .nappe_state import APPROACH, CREST_ZONE, JET_ZONE, MARGIN, STATIONS, SUCTION, nappe_state
 from .convergence import describe, extrapolate_two, fit_order
 from .readers import RunError, read_run
-from .scores import score_run
+from .scores import LOWER_REACHES, UPPER_REACHES, reach_bias, score_run
 from weirlab import rundir
 from weirlab.readers import MAPPED_REGION_PREFIX
 from weirlab.reference import MEASURED_HEAD, PAPER_SPH, WEIR_HEIGHT, band_error, weir_band
@@ -242,6 +242,8 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
                      "lower": sc.lower.rms if sc.lower else None, "apex": sc.apex, "apex_eq2": sc.apex_eq2,
                      "apex_wes": sc.apex_wes}
             up = a.profiles.stat("upper")[0]
+            nappe["upper_reach"] = reach_bias(a.profiles.x, up, a.head, "upper")
+            nappe["lower_reach"] = reach_bias(a.profiles.x, a.profiles.stat("lower")[0], a.head, "lower")
             j = int(np.argmin(np.abs(a.profiles.x + a.head)))  # x = -h: Eq. 1's upstream end, in the drawdown
             nappe["level_minus_h"] = float(up[j]) if math.isfinite(up[j]) else None
             if run.solver == "sph":
@@ -602,8 +604,12 @@ def render(rows: list[Row]) -> str:
               "Every settled run's nappes over its settled window (up to "
               f"{NAPPE_FRAMES} frames): the RMS distance of the upper nappe from Eq. 1 (-1 < x/h < 2) and of the lower "
               "nappe from Eq. 2 (0 < x/h < 1.5), in units of the run's own head h, and the lower nappe's apex "
-              "(x/h, y/h) beside Eq. 2's and the WES crest's. Eqs. 1-2 are fits to the experiment's nappes.", ""]
+              "(x/h, y/h) beside Eq. 2's and the WES crest's. Eqs. 1-2 are fits to the experiment's nappes. Where along "
+              "the nappe a misfit lies: the mean deviation (> 0 above the equation) on the reaches of each range, "
+              f"x/h = {_reaches(UPPER_REACHES)} of the upper nappe and {_reaches(LOWER_REACHES)} of the lower "
+              "(`-`: a row recorded before the page read them).", ""]
     nh = ["run", "solver", "Q [l/s]", "dx / cell [m]", "frames", "upper RMS / h", "lower RMS / h",
+          "upper bias / h by reach", "lower bias / h by reach",
           "lower apex (x/h, y/h)", "Eq. 2 apex", "WES apex"]
     lines.append("| " + " | ".join(nh) + " |")
     lines.append("|" + "---|" * len(nh))
@@ -615,11 +621,14 @@ def render(rows: list[Row]) -> str:
         if "error" in n:
             lines.append("| " + " | ".join([r.run, r.solver, _f(r.Q * 1000 if r.Q else None, ".0f"),
                                             f"{r.resolution:g}", "-", f"not scored: {n['error']}", "-", "-", "-",
-                                            "-"]) + " |")
+                                            "-", "-", "-"]) + " |")
             continue
         lines.append("| " + " | ".join([r.run, r.solver, _f(r.Q * 1000 if r.Q else None, ".0f"), f"{r.resolution:g}"
                                         + (f" ({r.mesh})" if r.mesh else ""), str(n["frames"]),
-                                        _f(n["upper"], ".3f"), _f(n["lower"], ".3f"), ap(n["apex"]),
+                                        _f(n["upper"], ".3f"), _f(n["lower"], ".3f"),
+                                        " / ".join(_f(b, "+.3f") for b in n.get("upper_reach") or [None]),
+                                        " / ".join(_f(b, "+.3f") for b in n.get("lower_reach") or [None]),
+                                        ap(n["apex"]),
                                         ap(n["apex_eq2"]), ap(n["apex_wes"])]) + " |")
     lines.append("")
     lines += _render_nappe_state(sorted(rows, key=key))
@@ -637,14 +646,21 @@ def _render_nappe_state(rows: list[Row]) -> list[str]:
              f"between {MARGIN:g} h below Eq. 2 and {MARGIN:g} h above Eq. 1, the mean pressure, its 5 % quantile and "
              f"the share of the particles under suction (p < -{SUCTION:g} rho0 g h); the thickness of the nappe (upper "
              f"minus lower of the time-mean profiles) at x = {' and '.join(f'{s:.1f} h' for s in STATIONS)} in units of "
-             "h, beside Eqs. 1-2's; and the mean pressure "
-             "of the wall particles within 2 h of the crest (dynamic walls; `-` for walls that carry none). A "
+             "h, beside Eqs. 1-2's; and how hard the wall within 2 h of the crest pushes on the water (a dynamic "
+             "wall: its particles' mean pressure; a repulsive wall, whose particles carry none: its Lennard-Jones force on "
+             "the fluid per length of that wall; `-`: a row recorded before the page read it). A "
              "ventilated nappe is a free jet at about the atmosphere's pressure: suction in it is the model's, not "
-             "the flow's (the tensile side of the equation of state), and draws the jet in towards the weir.", ""]
+             "the flow's (the tensile side of the equation of state), and draws the jet in towards the weir. Last, "
+             "the mean Bernoulli head E = y + |u|^2 / 2g + p / (rho0 g) above the crest, in units of h, of the "
+             f"approach (the fluid column within {APPROACH:g} h of the head gauge), the crest zone and the jet: an "
+             "inviscid flow carries the approach's E (1 plus the approach velocity's head, 1.003 to 1.011 from 56 to 200 l/s at P = 2 m) into the jet, so "
+             "a jet's E below that is head the model lost on the way; the approach column's own E scatters by several "
+             "per cent, its pressure carrying the weakly compressible model's acoustic noise (`-`: a row recorded "
+             "before the page read it).", ""]
     hdr = ["run", "Q [l/s]", "dx [m]", "scheme", "head [m]", "crest p mean / q05 [kPa]", "crest suction",
            "jet p mean / q05 [kPa]", "jet suction",
            f"thickness / h at {', '.join(f'{s:.1f} h' for s in STATIONS)} (Eqs. 1-2)",
-           "wall p at the crest [kPa]"]
+           "wall's push at the crest [kPa]", "Bernoulli head / h: approach, crest, jet"]
     lines.append("| " + " | ".join(hdr) + " |")
     lines.append("|" + "---|" * len(hdr))
     kpa = lambda v: _f(None if v is None or not math.isfinite(v) else v / 1000.0, ".2f")  # noqa: E731
@@ -657,9 +673,14 @@ def _render_nappe_state(rows: list[Row]) -> list[str]:
             r.run, _f(r.Q * 1000 if r.Q else None, ".0f"), f"{r.resolution:g}", r.scheme.split(" (")[0],
             _f(r.head), f"{kpa(c['p_mean'])} / {kpa(c['p_q05'])}", _pct(c["suction"]).lstrip("+"),
             f"{kpa(j['p_mean'])} / {kpa(j['p_q05'])}", _pct(j["suction"]).lstrip("+"), f"{th} ({te})",
-            kpa(s["wall_p_crest"])]) + " |")
+            kpa(s["wall_p_crest"]),
+            " / ".join(_f((z or {}).get("energy"), ".3f") for z in (s.get("approach"), c, j))]) + " |")
     lines.append("")
     return lines
+
+
+def _reaches(edges: tuple[float, ...]) -> str:
+    return ", ".join(f"{a:g} to {b:g}" for a, b in zip(edges[:-1], edges[1:]))
 
 
 def _val(x) -> str:

@@ -4,11 +4,12 @@ never writes anywhere but its -o and the record beside it (-o with .json)."""
 from __future__ import annotations
 
 import json
+import numpy as np
 
 import pytest
 
 from compare._synthetic import write_sph_run
-from compare.validation import band, band_error, main_validation, read_row
+from compare.validation import band, band_error, main_validation, read_row, render
 from weirlab.reference import WEIR_EQUATIONS
 
 
@@ -267,3 +268,21 @@ def test_the_surface_at_minus_h_is_read_off_the_settled_window(tmp_path):
         run = write_sph_run(tmp_path / name, h=h, dx=dx, Q=0.156, P=2.0, shifts=[s] * 3)
         r = read_row(run, nappe_frames=3)
         assert r.nappe["level_minus_h"] == pytest.approx((upper_nappe(-1.0) + s) * h, abs=dx)
+
+
+def test_the_nappe_bias_by_reach_reads_a_shift_on_every_reach(tmp_path):
+    """The nappes table's bias by reach: a body that follows Eqs. 1-2 reads about none on every reach of both
+    ranges (within a spacing), a body shifted up by s (in units of h) reads s more on each, and the page prints
+    them signed in the order of the reaches."""
+    from compare.scores import LOWER_REACHES, UPPER_REACHES
+    h, dx, s = 0.5, 0.02, 0.04
+    rows = [read_row(write_sph_run(tmp_path / name, h=h, dx=dx, Q=0.156, P=2.0, shifts=[shift] * 3), nappe_frames=3)
+            for name, shift in (("A2-dx0.02-trim", 0.0), ("A2-dx0.02-trim-up", s))]
+    for which, edges in (("upper_reach", UPPER_REACHES), ("lower_reach", LOWER_REACHES)):
+        b0, b1 = (np.array(r.nappe[which], dtype=float) for r in rows)
+        assert b0.shape == (len(edges) - 1,)
+        assert np.all(np.abs(b0) < dx / h)
+        assert np.allclose(b1 - b0, s, atol=0.25 * dx / h)
+    text = render(rows)
+    line = next(ln for ln in text.split("## Nappes")[1].splitlines() if ln.startswith("| A2-dx0.02-trim-up "))
+    assert " / ".join(f"{b:+.3f}" for b in rows[1].nappe["upper_reach"]) in line

@@ -1,6 +1,7 @@
 """compare.nappe_state against synthetic nappes: a free jet at zero pressure whose body follows Eqs. 1-2 reads no
 suction and Eqs. 1-2's thickness; the same jet under a uniform suction reads it in every particle of the jet zone
-and in the page's table."""
+and in the page's table; a flow of one Bernoulli head reads it in the approach, the crest zone and the jet, and a
+jet that lost head reads the loss (to the float32 of the snapshots)."""
 from __future__ import annotations
 
 import math
@@ -46,3 +47,87 @@ def test_a_free_jet_reads_no_suction_and_the_equations_thickness(tmp_path):
     assert "## The nappe's state (SPH)" in text
     row = next(ln for ln in text.split("## The nappe's state")[1].splitlines() if ln.startswith("| A2-dx0.02-trim "))
     assert f"{p_suck / 1000:.2f} / {p_suck / 1000:.2f}" in row and "100.0 %" in row
+
+
+def _set_velocity(run, head_of) -> None:
+    """give every fluid particle of the synthetic run's snapshots the speed at which its Bernoulli head
+    y + |u|^2 / 2g + p / (rho0 g) equals head_of(x) [m], along x"""
+    for f in sorted((run / "snapshots").glob("*.vtp")):
+        m = pv.read(f)
+        x, y = np.asarray(m.points)[:, 0], np.asarray(m.points)[:, 1]
+        p = np.asarray(m.point_data["pressure"], float)
+        fluid = np.asarray(m.point_data["kind"]) == 0
+        u2 = 2.0 * G * (head_of(x) - y - p / (1000.0 * G))
+        assert np.all(u2[fluid] >= 0.0)
+        u = np.zeros((len(x), 3))
+        u[fluid, 0] = np.sqrt(u2[fluid])
+        m.point_data["velocity"] = u
+        m.save(f, binary=True)
+
+
+def test_the_bernoulli_head_is_carried_from_the_approach_into_the_jet_and_a_loss_reads(tmp_path):
+    h = 0.5
+    run = write_sph_run(tmp_path / "A2-dx0.02-trim", h=h, dx=0.02, Q=0.156, P=2.0)
+    _set_velocity(run, lambda x: np.full_like(x, 1.01 * h))  # no loss: one head everywhere
+    s = nappe_state(analyse(read_run(run)))
+    assert s.approach.n > 0
+    for z in (s.approach, s.crest, s.jet):
+        assert z.energy == pytest.approx(1.01, abs=1e-4)
+    _set_velocity(run, lambda x: np.where(x > 0.25 * h, 0.9 * h, 1.01 * h))  # the jet lost 0.11 h
+    s = nappe_state(analyse(read_run(run)))
+    assert s.approach.energy == pytest.approx(1.01, abs=1e-4) and s.jet.energy == pytest.approx(0.9, abs=1e-4)
+    out = tmp_path / "validation.md"
+    assert main_validation([str(run), "-o", str(out)]) == 0
+    row = next(ln for ln in out.read_text().split("## The nappe's state")[1].splitlines()
+               if ln.startswith("| A2-dx0.02-trim "))
+    assert row.rstrip(" |").endswith("1.010 / 1.010 / 0.900")
+
+
+def test_the_repulsive_walls_push_is_their_lennard_jones_force_per_length():
+    """repulsive_push against the force law by hand: one fluid particle at r < r0 from one of two wall particles
+    feels D [(r0/r)^12 - (r0/r)^4] / r per unit mass, spread over the two particles' length 2 r0; beyond r0
+    nothing."""
+    from compare.nappe_state import repulsive_push
+    D, r0, mass, r = 20.0, 0.01, 0.4, 0.008
+    wall = np.array([[0.0, 0.0], [0.0, r0]])
+    f = D * ((r0 / r) ** 12 - (r0 / r) ** 4) / r
+    assert repulsive_push(np.array([[r, 0.0]]), wall, D, r0, mass) == pytest.approx(mass * f / (2 * r0), rel=1e-12)
+    assert repulsive_push(np.array([[1.5 * r0, -r0]]), wall, D, r0, mass) == 0.0
+    assert math.isnan(repulsive_push(np.array([[r, 0.0]]), np.empty((0, 2)), D, r0, mass))
+
+
+def test_a_repulsive_run_reads_the_walls_push_at_the_crest(tmp_path):
+    """A run whose summary names repulsive walls (D, r0, mass as the core writes them) reads the push of its
+    wall particles near the crest on a fluid particle placed within r0 of one; the page prints it."""
+    import json
+    from compare.nappe_state import repulsive_push
+    h, dx = 0.5, 0.02
+    run = write_sph_run(tmp_path / "A2-dx0.02-trim-paper", h=h, dx=dx, Q=0.156, P=2.0)
+    D, r0, mass = 19.6, dx / 2, 1000.0 * dx * dx
+    summary = json.loads((run / "summary.json").read_text())
+    summary["numerics"] = {"boundary": "repulsive", "repulsive_D": D, "repulsive_r0": r0, "mass": mass}
+    (run / "summary.json").write_text(json.dumps(summary))
+    pushes = []
+    for f in sorted((run / "snapshots").glob("*.vtp")):
+        m = pv.read(f)
+        kind = np.asarray(m.point_data["kind"])
+        pts = np.asarray(m.points)
+        wall = pts[kind == 1, :2]
+        b = wall[np.argmin(np.abs(wall[:, 1] + 0.02))]  # the plate particle nearest the crest
+        xy = np.vstack([pts, [b[0] - 0.8 * r0, b[1], 0.0]])  # one more fluid particle, at 0.8 r0 from b
+        out = pv.PolyData(xy)
+        for k in m.point_data:
+            a = np.asarray(m.point_data[k])
+            out.point_data[k] = np.concatenate([a, np.full((1,) + a.shape[1:], 1000.0 if k == "density" else 0,
+                                                           a.dtype)])
+        out.save(f, binary=True)
+        support = 2.0 * 1.3 * dx
+        near = wall[np.hypot(wall[:, 0], wall[:, 1]) < support]
+        pushes.append(repulsive_push(np.array([[b[0] - 0.8 * r0, b[1]]]), near, D, r0, mass))
+    s = nappe_state(analyse(read_run(run)))
+    assert pushes[0] > 0 and s.wall_p_crest == pytest.approx(np.mean(pushes), rel=1e-5)
+    out = tmp_path / "validation.md"
+    assert main_validation([str(run), "-o", str(out)]) == 0
+    row = next(ln for ln in out.read_text().split("## The nappe's state")[1].splitlines()
+               if ln.startswith("| A2-dx0.02-trim-paper "))
+    assert f"| {s.wall_p_crest / 1000:.2f} |" in row
