@@ -304,7 +304,7 @@ def _preset_only(diff: list[str]) -> bool:
 def compare_levers(rows: list[Row]) -> list[Lever]:
     """Each SPH run that differs from another run of the same discharge and spacing in exactly one setting,
     the other holding the usual value of it (the most common among the page's SPH runs): the lever and its
-    base. Of several bases, the one whose run ended nearest in time (the same batch, the same machine load)."""
+    base, both with a head (settled, or a tail mean). Of several bases, the one whose run ended nearest in time (the same batch, the same machine load)."""
     sph = [r for r in rows if r.settings is not None and r.Q is not None]
     usual: dict[str, object] = {}
     for k in (sph[0].settings if sph else {}):
@@ -315,6 +315,8 @@ def compare_levers(rows: list[Row]) -> list[Lever]:
         for b in sph:
             if b is r or abs(b.Q - r.Q) > 1e-9 or abs(b.resolution - r.resolution) > 1e-12:
                 continue
+            if r.best_head is None or b.best_head is None:
+                continue  # a run that never settled says nothing of what its lever gives
             if r.level is not None and b.level is not None and abs(r.level - b.level) > 1e-9:
                 continue  # two table starts at different levels differ in their start too (A1 / A2 / A3)
             diff = [k for k in r.settings if r.settings[k] != b.settings.get(k)

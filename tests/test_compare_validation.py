@@ -135,16 +135,17 @@ def test_two_resolutions_borrow_the_order_of_the_same_settings_at_another_discha
 def test_the_paper_preset_is_one_lever():
     """A run of preset paper beside one of preset improved differs in every scheme key the presets set
     (kernel, viscosity, boundary, density, integrator): one lever, the preset; with the CFL changed as well it
-    is not (two things differ)."""
+    is not (two things differ), nor is a run that never gave a head."""
     from compare.validation import compare_levers, render
     imp = {"kernel": "wendland_c2", "viscosity": "laminar", "boundary": "dynamic", "density": "delta",
            "integrator": "symplectic"}
     pap = {"kernel": "cubic_spline", "viscosity": "artificial", "boundary": "repulsive", "density": "continuity",
            "integrator": "rk2"}
     rows = [_row("base", **imp), _row("paper", preset="paper", head=0.5046, core_s=250.0, **pap),
-            _row("paper-cfl", preset="paper", Q=0.089, cfl=0.3, **pap), _row("B1-base", Q=0.089, **imp)]
+            _row("paper-cfl", preset="paper", Q=0.089, cfl=0.3, **pap), _row("B1-base", Q=0.089, **imp),
+            _row("paper-unsettled", preset="paper", dx=0.02, head=None, **pap), _row("base-02", dx=0.02, **imp)]
     levers = {lv.run.run: lv for lv in compare_levers(rows)}
-    assert set(levers) == {"paper"} and levers["paper"].key == "preset" and levers["paper"].base.run == "base"
+    assert set(levers) == {"paper"}  # a run without a head (never settled, no tail) is no lever and levers["paper"].key == "preset" and levers["paper"].base.run == "base"
     line = next(ln for ln in render(rows).split("## Levers of the cost")[1].splitlines() if ln.startswith("| paper |"))
     assert "| preset: improved -> paper | base |" in line and "| 0.40x |" in line, line
 
