@@ -114,8 +114,9 @@ def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
     rho0 = float((run.summary.get("physics") or {}).get("rho0", RHO0))
     support = 2.0 * run.h_over_dx * run.resolution  # the kernel's reach (an SPH run always has h / dx)
     num = run.summary.get("numerics") or {}
-    lj = (float(num["repulsive_D"]), float(num["repulsive_r0"]), float(num.get("mass", rho0 * run.resolution ** 2))) \
-        if num.get("boundary") == "repulsive" and "repulsive_D" in num and "repulsive_r0" in num else None
+    lj = None  # (D, r0, mass) of a repulsive wall, as summary.json records them
+    if num.get("boundary") == "repulsive" and "repulsive_D" in num and "repulsive_r0" in num:
+        lj = (float(num["repulsive_D"]), float(num["repulsive_r0"]), float(num.get("mass", rho0 * run.resolution ** 2)))
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("x", "y", "p", "rho", "u2")}
     wall: list[float] = []
     for i in idx:
@@ -129,9 +130,10 @@ def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
         for k, v in (("x", xy[fl, 0]), ("y", xy[fl, 1]), ("p", p[fl]), ("rho", rho[fl]),
                      ("u2", np.sum(u[fl] ** 2, axis=1))):
             parts[k].append(v)
-        near = (kind == 1) & (np.hypot(xy[:, 0], xy[:, 1]) < support)
+        r = np.hypot(xy[:, 0], xy[:, 1])  # from the crest
+        near = (kind == 1) & (r < support)
         if lj is not None and near.any():
-            close = fl & (np.hypot(xy[:, 0], xy[:, 1]) < support + lj[1])
+            close = fl & (r < support + lj[1])
             wall.append(repulsive_push(xy[close], xy[near], *lj))
         elif near.any() and np.any(p[near] != 0.0):
             wall.append(float(p[near].mean()))

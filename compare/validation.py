@@ -241,9 +241,9 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
             nappe = {"frames": sc.n_frames, "upper": sc.upper.rms if sc.upper else None,
                      "lower": sc.lower.rms if sc.lower else None, "apex": sc.apex, "apex_eq2": sc.apex_eq2,
                      "apex_wes": sc.apex_wes}
-            up = a.profiles.stat("upper")[0]
+            up, lo = a.profiles.stat("upper")[0], a.profiles.stat("lower")[0]
             nappe["upper_reach"] = reach_bias(a.profiles.x, up, a.head, "upper")
-            nappe["lower_reach"] = reach_bias(a.profiles.x, a.profiles.stat("lower")[0], a.head, "lower")
+            nappe["lower_reach"] = reach_bias(a.profiles.x, lo, a.head, "lower")
             j = int(np.argmin(np.abs(a.profiles.x + a.head)))  # x = -h: Eq. 1's upstream end, in the drawdown
             nappe["level_minus_h"] = float(up[j]) if math.isfinite(up[j]) else None
             if run.solver == "sph":
