@@ -75,10 +75,11 @@ def analyse(run: Run, window: tuple[float, float] | None = None, max_frames: int
     H = head_scale(run, hp)
     x = np.linspace(-1.2 * H, 2.2 * H, n_stations)
     bounds = (min(GAUGE_X, x[0]) - 0.1, -2.0 * H - 0.1, x[-1] + 0.1, 1.3 * H + 0.1)
-    min_thick = 2.0 * run.resolution
+    min_thick = 2.0 * run.resolution  # the nominal dx (numerics.dx, the coarse level with refinement boxes)
     surfaces: list[Surface] = []
     occ = None
-    if run.solver == "sph":  # superposition of the fluid particles over the window (the paper's Fig. 6)
+    if run.solver == "sph":  # superposition of the fluid particles over the window (the paper's Fig. 6), bins of
+        # the nominal dx also where refinement boxes hold particles at dx/2
         ex = (bounds[0], bounds[2], bounds[1], bounds[3])
         bx = np.arange(ex[0], ex[1] + run.resolution, run.resolution)
         by = np.arange(ex[2], ex[3] + run.resolution, run.resolution)

@@ -19,12 +19,17 @@ This module measures that, per run, over the frames of the settled window (the f
 - how hard the wall pushes on the water that turns over the crest [Pa], over the wall within 2 h of the crest:
   a dynamic wall's particles carry a pressure (their mean); a repulsive wall's (Monaghan 1994, sph/
   boundary_repulsive.h) carry none, so its push is the Lennard-Jones force of those wall particles on the fluid,
-  m |f_i| summed over the fluid particles, per length of that wall (its particles times their spacing r0);
+  m_i |f_i| summed over the fluid particles, per length of that wall (its particles times their spacing r0);
 - how far the water keeps from the plate's upstream face below the crest (y/h in FACE_ROWS): per row of
-  height dx the fluid particle nearest the face, the mean of their distances from it in units of dx. Fluid and
-  wall on one lattice with the wall line half-way read 0.5; more is a gap that the wall's pressure holds open
-  (dynamic boundary particles are known for one, English et al. 2021), and moves the face, where the flow
-  turns up towards the crest, upstream by the excess.
+  height dx the fluid particle nearest the face, the mean of their distances from it in units of that
+  particle's own spacing. Fluid and wall on one lattice with the wall line half-way read 0.5; more is a gap that
+  the wall's pressure holds open (dynamic boundary particles are known for one, English et al. 2021), and moves
+  the face, where the flow turns up towards the crest, upstream by the excess.
+
+dx is the run's numerics.dx. A snapshot with particle refinement carries each particle's smoothing length "h"
+[m] and mass "mass" [kg/m] (spacing h / (h/dx): dx/2 inside a refinement box); the push then takes each fluid
+particle's own m_i and the face distance its own spacing. Without them every particle has spacing dx and the
+mass summary.json records (numerics.mass, else rho0 dx^2).
 """
 from __future__ import annotations
 
@@ -66,7 +71,9 @@ class NappeState:
     thickness: dict[str, float]  # "x/h" -> (upper - lower) / h of the mean profiles
     thickness_eq: dict[str, float]  # the same of Eqs. 1-2
     wall_p_crest: float  # [Pa] the wall's push within 2 h of the crest (module doc; NaN: a wall that carries none)
-    face_gap: float = math.nan  # [dx] the water's mean distance from the upstream face below the crest (0.5: none)
+    # [particle spacing] the water's mean distance from the upstream face below the crest (0.5: none), each row's
+    # in units of the spacing of the particle nearest the face (dx; dx/2 inside a refinement box)
+    face_gap: float = math.nan
 
     def to_json(self) -> dict:
         """a plain dict, NaN as None (the record is strict JSON)"""
@@ -94,10 +101,11 @@ def _in_nappe(x: np.ndarray, y: np.ndarray, h: float, zone: tuple[float, float])
     return sel & (yh > lower_nappe(np.clip(xh, 0.0, None)) - MARGIN) & (yh < upper_nappe(xh) + MARGIN)
 
 
-def repulsive_push(fluid: np.ndarray, wall: np.ndarray, D: float, r0: float, mass: float) -> float:
+def repulsive_push(fluid: np.ndarray, wall: np.ndarray, D: float, r0: float, mass: float | np.ndarray) -> float:
     """The push [Pa] of repulsive wall particles at wall (n, 2) [m] on fluid particles at fluid (m, 2) [m] of
-    mass [kg/m]: sum_i mass |f_i|, f_i = sum_b D [(r0/r)^12 - (r0/r)^4] r_ib / r^2 for r < r0 (Monaghan 1994,
-    sph/boundary_repulsive.h; D [m^2/s^2], r0 [m]), over the wall's length n r0. NaN without wall particles."""
+    mass [kg/m] (one for all, or per fluid particle, (m,)): sum_i m_i |f_i|, f_i = sum_b D [(r0/r)^12 - (r0/r)^4]
+    r_ib / r^2 for r < r0 (Monaghan 1994, sph/boundary_repulsive.h; D [m^2/s^2], r0 [m]), over the wall's length
+    n r0. NaN without wall particles."""
     if len(wall) == 0:
         return math.nan
     d = fluid[:, None, :] - wall[None, :, :]  # r_ib
@@ -106,20 +114,28 @@ def repulsive_push(fluid: np.ndarray, wall: np.ndarray, D: float, r0: float, mas
         s2 = (r0 * r0 / r2) ** 2
         k = np.where((r2 < r0 * r0) & (r2 > 0), D * (s2 ** 3 - s2) / r2, 0.0)
     f = np.sum(k[:, :, None] * d, axis=1)  # per unit mass, on each fluid particle [m/s^2]
-    return float(mass * np.sum(np.hypot(f[:, 0], f[:, 1])) / (len(wall) * r0))
+    fa = np.hypot(f[:, 0], f[:, 1])
+    total = mass * np.sum(fa) if np.ndim(mass) == 0 else np.sum(np.asarray(mass, dtype=float) * fa)
+    return float(total / (len(wall) * r0))
 
 
-def face_gap(x: np.ndarray, y: np.ndarray, h: float, dx: float) -> float:
-    """The mean distance [dx] from the plate's upstream face (x = 0) of the fluid particle nearest to it, over the
-    rows of height dx with y/h in FACE_ROWS (x, y [m] from the crest; the particles of one frame). NaN where
+def face_gap(x: np.ndarray, y: np.ndarray, h: float, dx: float, spacing: np.ndarray | None = None) -> float:
+    """The mean distance from the plate's upstream face (x = 0) of the fluid particle nearest to it, over the
+    rows of height dx [m] with y/h in FACE_ROWS (x, y [m] from the crest; the particles of one frame; h [m] the
+    head), each in units of that particle's spacing [m] (spacing, per particle; None: dx for all) [-]. NaN where
     no row holds water within h of the face."""
     near = (x < 0.0) & (x > -h)
-    d = []
+    d: list[float] = []  # [m] per row
+    own: list[float] = []  # [m] the spacing of that row's particle
     for y0 in np.arange(FACE_ROWS[0] * h, FACE_ROWS[1] * h - 0.5 * dx, dx):
-        row = near & (y >= y0) & (y < y0 + dx)
-        if row.any():
-            d.append(-float(x[row].max()))
-    return float(np.mean(d) / dx) if d else math.nan
+        row = np.flatnonzero(near & (y >= y0) & (y < y0 + dx))
+        if row.size:
+            k = row[np.argmax(x[row])]
+            d.append(-float(x[k]))
+            own.append(dx if spacing is None else float(spacing[k]))
+    if not d:
+        return math.nan
+    return float(np.mean(d) / dx) if spacing is None else float(np.mean(np.asarray(d) / np.asarray(own)))
 
 
 def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
@@ -132,7 +148,9 @@ def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
     if idx.size > frames:
         idx = idx[np.unique(np.linspace(0, idx.size - 1, frames).round().astype(int))]
     rho0 = float((run.summary.get("physics") or {}).get("rho0", RHO0))
-    support = 2.0 * run.h_over_dx * run.resolution  # the kernel's reach (an SPH run always has h / dx)
+    # the coarse kernel's reach (an SPH run always has h / dx): the wall zone at the crest, of one size in metres
+    # with or without refinement (with it the coarse level's is the largest reach)
+    support = 2.0 * run.h_over_dx * run.resolution
     num = run.summary.get("numerics") or {}
     lj = None  # (D, r0, mass) of a repulsive wall, as summary.json records them
     if num.get("boundary") == "repulsive" and "repulsive_D" in num and "repulsive_r0" in num:
@@ -148,15 +166,20 @@ def nappe_state(a: Analysis, frames: int = FRAMES) -> NappeState:
         rho = np.asarray(m.point_data["density"], float)
         u = np.asarray(m.point_data["velocity"], float)[:, :2]
         fl = kind == 0
+        # particle refinement: each particle's own spacing [m] and mass [kg/m] (module doc); else dx and lj's
+        own_s = np.asarray(m.point_data["h"], float) / run.h_over_dx if "h" in m.point_data else None
+        own_m = np.asarray(m.point_data["mass"], float) if "mass" in m.point_data else None
         for k, v in (("x", xy[fl, 0]), ("y", xy[fl, 1]), ("p", p[fl]), ("rho", rho[fl]),
                      ("u2", np.sum(u[fl] ** 2, axis=1))):
             parts[k].append(v)
-        gaps.append(face_gap(xy[fl, 0], xy[fl, 1], h, run.resolution))
+        # the local particles at the face: their own spacing (dx/2 in a refinement box), rows of height dx
+        gaps.append(face_gap(xy[fl, 0], xy[fl, 1], h, run.resolution, None if own_s is None else own_s[fl]))
         r = np.hypot(xy[:, 0], xy[:, 1])  # from the crest
         near = (kind == 1) & (r < support)
         if lj is not None and near.any():
             close = fl & (r < support + lj[1])
-            wall.append(repulsive_push(xy[close], xy[near], *lj))
+            mass = lj[2] if own_m is None else own_m[close]
+            wall.append(repulsive_push(xy[close], xy[near], lj[0], lj[1], mass))
         elif near.any() and np.any(p[near] != 0.0):
             wall.append(float(p[near].mean()))
     x, y, p, rho, u2 = (np.concatenate(parts[k]) for k in ("x", "y", "p", "rho", "u2"))

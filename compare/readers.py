@@ -84,7 +84,8 @@ class Run:
         return np.flatnonzero((self.frame_times >= t0 - 1e-9) & (self.frame_times <= t1 + 1e-9))
 
     def sph_particles(self, i: int) -> pv.PolyData:
-        """SPH frame i: the particles (points, point data velocity/pressure/density/kind)."""
+        """SPH frame i: the particles (points, point data velocity/pressure/density/kind; with particle refinement
+        also h [m] and mass [kg/m] per particle)."""
         if self.solver != "sph":
             raise TypeError("sph_particles: not an SPH run")
         path = self.frame_files[i]

@@ -379,8 +379,9 @@ def _html_table(header: list[str], rows: list[list[str]]) -> str:
 
 
 _INTRO = ("Free surfaces: OpenFOAM, the alpha.water = 0.5 iso-line of the mid-plane slice; SPH, the 0.5 iso-line "
-          "of the fluid particle volume fraction sum_j V_j W(|x - x_j|, h) (cubic B-spline, h = the run's h/dx "
-          f"times dx, grid dx/2). The head is the free-surface elevation above the crest at x = {GAUGE_X:g} m; the "
+          "of the fluid particle volume fraction sum_j V_j W(|x - x_j|, h_j) (cubic B-spline, h_j = the run's h/dx "
+          "times dx, grid dx/2; with particle refinement each particle's own h_j and mass, the grid half the finest "
+          f"spacing). The head is the free-surface elevation above the crest at x = {GAUGE_X:g} m; the "
           "upper / lower nappe are the top / bottom of the topmost water column on each vertical station. "
           "Profiles are time means over each run's window with their min-max envelope (the grey band of the "
           "paper's Figs. 6-7); Eq. 1 (cubic) is the upper nappe, Eq. 2 (quartic) the lower.")

@@ -3,13 +3,18 @@
 OpenFOAM: the alpha.water = 0.5 contour (pyvista) of the mid-plane slice (z at the middle of the slab) of
 the internal mesh, alpha interpolated to the points by the reader (cell-to-point).
 
-SPH: the particle volume fraction  c(x) = sum_j V_j W(|x - x_j|, h),  V_j = m_j / rho_j = dx^2 rho0 / rho_j,
+SPH: the particle volume fraction  c(x) = sum_j V_j W(|x - x_j|, h_j),  V_j = m_j / rho_j,
 over the FLUID particles only (kind 0; boundary and inlet-buffer particles excluded), W the 2D cubic B-spline
-(Monaghan & Lattanzio 1985, the paper's Eq. 12 with the 1/6 factor restored), h = (h/dx) dx of the run
-(1.3 dx by default), sampled on a square grid of spacing dx/2 and contoured at 0.5 with pyvista. c is 1 in the
-bulk (to within the lattice sum of the kernel, 1 +- 0.5 %), 0 in empty space, and crosses 0.5 half a spacing
-above the last particle row of a flat surface, where the lattice's own free surface lies. A lone particle
-gives c(0) = (2/3) alpha_d dx^2 = 0.27 < 0.5: splashes drop out by themselves.
+(Monaghan & Lattanzio 1985, the paper's Eq. 12 with the 1/6 factor restored), sampled on a square grid and
+contoured at 0.5 with pyvista. A snapshot of one resolution (no point data "h" and "mass"): m_j = rho0 dx^2,
+h_j = (h/dx) dx of the run (1.3 dx by default), grid spacing dx/2. A snapshot that carries "h" and "mass"
+(particle refinement: spacing dx/2, a quarter of the mass and half the smoothing length inside the refinement
+boxes): each particle's own m_j and h_j, its spacing h_j / (h/dx), grid spacing half the smallest of them. c is
+1 in the bulk (to within the lattice sum of the kernel, 1 +- 0.5 %), 0 in empty space, and crosses 0.5 half a
+spacing above the last particle row of a flat surface, where the lattice's own free surface lies. A lone
+particle gives c(0) = (2/3) alpha_d dx^2 = 0.27 < 0.5 at either level: splashes drop out by themselves. Across
+a change of level c, a sum of kernels of two widths, departs from 1 by up to 0.17 within a coarse support, and
+a flat surface's 0.5 crossing by up to 0.17 of the coarse spacing.
 
 From a surface: the head at the gauge (topmost crossing of x = GAUGE_X) and, on vertical stations, the
 upper nappe (top of the topmost water column) and the lower nappe (bottom of that column). Air gaps thinner
@@ -27,10 +32,10 @@ import pyvista as pv
 from weirlab.reference import GAUGE_X
 
 
-def cubic_spline_2d(q: np.ndarray, h: float) -> np.ndarray:
+def cubic_spline_2d(q: np.ndarray, h: float | np.ndarray) -> np.ndarray:
     """Cubic B-spline kernel W(q = r/h) in 2D [1/m^2] (Monaghan & Lattanzio 1985; the paper's Eq. 12 with
     the correct outer branch (2 - q)^3 / 6): alpha_d [2/3 - q^2 + q^3/2] for q < 1, alpha_d (2 - q)^3 / 6 for
-    1 <= q < 2, 0 beyond; alpha_d = 15 / (7 pi h^2)."""
+    1 <= q < 2, 0 beyond; alpha_d = 15 / (7 pi h^2). h [m]: a scalar or an array of q's shape."""
     q = np.asarray(q, dtype=float)
     a = 15.0 / (7.0 * math.pi * h * h)
     inner = 2.0 / 3.0 - q * q + 0.5 * q ** 3
@@ -95,22 +100,38 @@ def surface_from_contour(contour: pv.PolyData, t: float) -> Surface:
     return Surface(t, np.stack([pts[idx[:, 0]], pts[idx[:, 1]]], axis=1))
 
 
-def particle_indicator(xy: np.ndarray, volume: np.ndarray, h: float, spacing: float,
+def particle_indicator(xy: np.ndarray, volume: np.ndarray | float, h: float | np.ndarray, spacing: float,
                        bounds: tuple[float, float, float, float]) -> pv.ImageData:
-    """The fluid volume fraction c = sum_j V_j W(|x - x_j|, h) [-] of particles at xy [m] (n, 2) with volumes
-    V_j [m^2], on a grid of the given spacing [m] covering bounds (xmin, ymin, xmax, ymax) [m]; point data
-    'indicator'. Particles farther than 2h outside the bounds are ignored."""
+    """The fluid volume fraction c = sum_j V_j W(|x - x_j|, h_j) [-] of particles at xy [m] (n, 2) with volumes
+    V_j [m^2] and smoothing lengths h_j [m] (one for all, or one per particle, (n,)), on a grid of the given
+    spacing [m] covering bounds (xmin, ymin, xmax, ymax) [m]; point data 'indicator'. Particles farther than
+    2 h_j outside the bounds are ignored."""
     x0, y0, x1, y1 = bounds
     nx = int(math.ceil((x1 - x0) / spacing)) + 1
     ny = int(math.ceil((y1 - y0) / spacing)) + 1
-    xy = np.asarray(xy, dtype=float)
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
     volume = np.broadcast_to(np.asarray(volume, dtype=float), (len(xy),))
-    keep = (xy[:, 0] > x0 - 2 * h) & (xy[:, 0] < x1 + 2 * h) & (xy[:, 1] > y0 - 2 * h) & (xy[:, 1] < y1 + 2 * h)
-    px, py, pv_ = xy[keep, 0], xy[keep, 1], volume[keep]
+    hs = np.broadcast_to(np.asarray(h, dtype=float), (len(xy),))
+    keep = ((xy[:, 0] > x0 - 2 * hs) & (xy[:, 0] < x1 + 2 * hs) & (xy[:, 1] > y0 - 2 * hs)
+            & (xy[:, 1] < y1 + 2 * hs))
+    px, py, pv_, ph = xy[keep, 0], xy[keep, 1], volume[keep], hs[keep]
     ip = np.floor((px - x0) / spacing).astype(np.int64)
     jp = np.floor((py - y0) / spacing).astype(np.int64)
-    reach = int(math.ceil(2.0 * h / spacing))
+    reach = np.ceil(2.0 * ph / spacing).astype(np.int64)  # grid points within a particle's support, per side
     field = np.zeros(nx * ny)
+    for r in np.unique(reach):  # one pass per reach: each particle visits only the grid points it can reach
+        g = reach == r
+        _add_kernels(field, nx, ny, x0, y0, spacing, int(r), px[g], py[g], pv_[g], ph[g], ip[g], jp[g])
+    grid = pv.ImageData(dimensions=(nx, ny, 1), spacing=(spacing, spacing, 1.0), origin=(x0, y0, 0.0))
+    grid.point_data["indicator"] = field
+    return grid
+
+
+def _add_kernels(field: np.ndarray, nx: int, ny: int, x0: float, y0: float, spacing: float, reach: int,
+                 px: np.ndarray, py: np.ndarray, vol: np.ndarray, h: np.ndarray, ip: np.ndarray,
+                 jp: np.ndarray) -> None:
+    """Add V_j W(|x - x_j|, h_j) of the particles at (px, py) [m] in grid cell (ip, jp) to field (nx * ny, the
+    grid's points x-fastest) in place, over the grid points within reach cells of each particle."""
     for di in range(-reach, reach + 2):
         gi = ip + di
         ddx = x0 + gi * spacing - px
@@ -123,33 +144,51 @@ def particle_indicator(xy: np.ndarray, volume: np.ndarray, h: float, spacing: fl
             ok &= r2 < 4.0 * h * h
             if not ok.any():
                 continue
-            w = cubic_spline_2d(np.sqrt(r2[ok]) / h, h) * pv_[ok]
+            hk = h[ok]
+            w = cubic_spline_2d(np.sqrt(r2[ok]) / hk, hk) * vol[ok]
             field += np.bincount(gi[ok] + nx * gj[ok], weights=w, minlength=nx * ny)
-    grid = pv.ImageData(dimensions=(nx, ny, 1), spacing=(spacing, spacing, 1.0), origin=(x0, y0, 0.0))
-    grid.point_data["indicator"] = field
-    return grid
+
+
+def _fluid_particles(particles: pv.PolyData, dx: float, h_over_dx: float,
+                     rho0: float) -> tuple[np.ndarray, np.ndarray, float | np.ndarray]:
+    """The fluid particles (kind 0) of a snapshot: positions xy [m] (n, 2), volumes V_j = m_j / rho_j [m^2] and
+    smoothing lengths [m] (the module doc): per particle from the point data "mass" [kg/m] and "h" [m] where the
+    snapshot carries both, else m_j = rho0 dx^2 and h = h_over_dx dx for all (a float). rho_j is the point data
+    "density" where present and positive, else rho0."""
+    pd = particles.point_data
+    fluid = np.asarray(pd["kind"]) == 0
+    xy = np.asarray(particles.points)[fluid, :2]
+    rho = np.asarray(pd["density"], dtype=float)[fluid] if "density" in pd else None
+    if "h" in pd and "mass" in pd:
+        h = np.asarray(pd["h"], dtype=float)[fluid]
+        mass = np.asarray(pd["mass"], dtype=float)[fluid]
+        if not (np.all(np.isfinite(h)) and np.all(h > 0) and np.all(np.isfinite(mass)) and np.all(mass > 0)):
+            raise ValueError("snapshot point data 'h' / 'mass': a fluid particle's is not a positive number")
+        vol = mass / (rho0 if rho is None else np.where(rho > 0, rho, rho0))
+        return xy, vol, h
+    if rho is not None:
+        vol = dx * dx * rho0 / np.where(rho > 0, rho, rho0)  # V = m / rho, m = rho0 dx^2 (per unit depth)
+    else:
+        vol = np.full(len(xy), dx * dx)
+    return xy, vol, h_over_dx * dx
 
 
 def sph_surface(particles: pv.PolyData, t: float, dx: float, h_over_dx: float = 1.3,
                 bounds: tuple[float, float, float, float] | None = None, spacing: float | None = None,
                 rho0: float = 1000.0) -> tuple[Surface, pv.ImageData]:
     """The 0.5 iso-line of the fluid volume fraction of an SPH snapshot (see the module doc) and the grid.
-    bounds default to the fluid particles' bounding box plus 3h; spacing to dx/2."""
-    kind = np.asarray(particles.point_data["kind"])
-    fluid = kind == 0
-    xy = np.asarray(particles.points)[fluid, :2]
-    if "density" in particles.point_data:
-        rho = np.asarray(particles.point_data["density"], dtype=float)[fluid]
-        vol = dx * dx * rho0 / np.where(rho > 0, rho, rho0)  # V = m / rho, m = rho0 dx^2 (per unit depth)
-    else:
-        vol = np.full(len(xy), dx * dx)
-    h = h_over_dx * dx
+    dx [m], h_over_dx [-]: the run's; bounds default to the fluid particles' bounding box plus 3h (the largest
+    h_j with per-particle h), spacing to dx/2 (half the smallest particle spacing h_j / h_over_dx)."""
+    xy, vol, h = _fluid_particles(particles, dx, h_over_dx, rho0)
     if bounds is None:
         if len(xy) == 0:
             return Surface(t, np.empty((0, 2, 2))), pv.ImageData()
-        lo, hi = xy.min(axis=0) - 3 * h, xy.max(axis=0) + 3 * h
+        margin = 3 * float(np.max(h))
+        lo, hi = xy.min(axis=0) - margin, xy.max(axis=0) + margin
         bounds = (lo[0], lo[1], hi[0], hi[1])
-    grid = particle_indicator(xy, vol, h, spacing or 0.5 * dx, bounds)
+    if not spacing:
+        spacing = 0.5 * float(np.min(h)) / h_over_dx if isinstance(h, np.ndarray) and h.size else 0.5 * dx
+    grid = particle_indicator(xy, vol, h, spacing, bounds)
     return surface_from_contour(grid.contour([0.5], scalars="indicator"), t), grid
 
 

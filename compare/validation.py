@@ -55,7 +55,8 @@ DEFAULT_OUT = REPO / "docs" / "validation.md"
 TAIL_S = 6.0  # [s] mean over the last TAIL_S of a run that ran its whole t_end (a fixed-length run)
 NAPPE_FRAMES = 20  # frames of the settled window the nappes are scored on (evenly spread)
 
-SETTING_DEFAULTS = {"mach": MACH_RULE}  # a recorded row without the key: its run was made before the key, by the rules
+# a recorded row without the key: its run was made before the key, by the rules (one level of particles)
+SETTING_DEFAULTS = {"mach": MACH_RULE, "reservoir_dx": 1.0}
 
 
 def mach_of(phys: dict) -> float:
@@ -185,9 +186,13 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
     s = run.summary
     num = s.get("numerics", {}) if run.solver == "sph" else {}
     start, level = "-", None
+    resolution = run.resolution
     if run.solver == "sph":
         scheme = (f"{num.get('preset', '?')} ({num.get('integrator', '?')}, {num.get('boundary', '?')} walls, "
                   f"CFL {num.get('cfl', '?')})")
+        if num.get("dx_fine"):  # refined (sph/refine.c): the row's spacing is the crest's, the reservoir's beside
+            resolution = num["dx_fine"]
+            scheme += f", reservoir at dx = {num['dx']:g} m"
         try:
             scene = json.loads((path / "scene.json").read_text())
             inl = (scene.get("inlets") or [{}])[0]
@@ -271,7 +276,7 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
     if settings is not None:
         family = sph_family(settings, level)
     return Row(run.name, "SPH" if run.solver == "sph" else "VOF", _case(run.name, run.Q), run.Q, P, domain,
-               run.resolution, scheme, start, _status(s), st.mean if st.settled else None,
+               resolution, scheme, start, _status(s), st.mean if st.settled else None,
                st.t_settled if st.settled else None, t_end, tail,
                band(run.Q, P) if run.Q else None, MEASURED_HEAD.get(round(run.Q, 3)) if run.Q else None,
                next((r.head for r in PAPER_SPH if r.name == _case(run.name, run.Q)), None),
@@ -302,6 +307,8 @@ def _settings(num: dict, P: float, start: str, s: dict) -> dict:
     """what may differ between two SPH runs of one discharge and spacing: a lever of the cost"""
     out = {k: num.get(k) for k in LEVER_KEYS}
     out["mach"] = mach_of(s.get("physics") or {})
+    # refinement (sph/refine.c): the spacing outside the boxes in units of the spacing inside them (1: one level)
+    out["reservoir_dx"] = round(num["dx"] / num["dx_fine"], 6) if num.get("dx_fine") else 1.0
     begin, _, inflow = start.partition(", ")
     out.update({"P": round(P, 6), "start": begin, "inflow": inflow, "threads": s.get("threads")})
     return out
@@ -681,6 +688,7 @@ def _render_nappe_shift(rows: list[Row]) -> list[str]:
     for r in rows:
         n = r.nappe
         sh = n["shift"]
+        # in units of the run's nominal dx (numerics.dx): the shift is the whole profile's, not the crest particles'
         per_dx = " / ".join(_f(v[0] * n["h"] / r.resolution if v and n.get("h") else None, "+.2f")
                             for v in (sh.get("upper"), sh.get("lower")))
         w = n.get("lower_wes")
@@ -720,14 +728,15 @@ def _render_nappe_state(rows: list[Row]) -> list[str]:
              "per cent, its pressure carrying the weakly compressible model's acoustic noise (`-`: a row recorded "
              "before the page read it). Last, how far the water keeps from the plate's upstream face below the crest "
              f"(y/h = {FACE_ROWS[0]:g} to {FACE_ROWS[1]:g}: per row of height dx, the fluid particle nearest the face), "
-             "in units of dx: 0.5 is the lattice with the wall line half-way; more is a gap the wall holds open, "
+             "in units of that particle's spacing (dx; dx/2 inside a refinement box): 0.5 is the lattice with the "
+             "wall line half-way; more is a gap the wall holds open, "
              "which moves the face the flow turns up along upstream by the excess (`-`: a row recorded before the "
              "page read it).", ""]
     hdr = ["run", "Q [l/s]", "dx [m]", "scheme", "head [m]", "crest p mean / q05 [kPa]", "crest suction",
            "jet p mean / q05 [kPa]", "jet suction",
            f"thickness / h at {', '.join(f'{s:.1f} h' for s in STATIONS)} (Eqs. 1-2)",
            "wall's push at the crest [kPa]", "Bernoulli head / h: approach, crest, jet",
-           "water's distance from the upstream face [dx]"]
+           "water's distance from the upstream face [spacing]"]
     lines.append("| " + " | ".join(hdr) + " |")
     lines.append("|" + "---|" * len(hdr))
     kpa = lambda v: _f(None if v is None or not math.isfinite(v) else v / 1000.0, ".2f")  # noqa: E731
@@ -762,7 +771,9 @@ def _render_levers(levers: list[Lever]) -> list[str]:
              "Each SPH run that differs from another of the same discharge and spacing in one setting only (the other "
              "holding the setting's usual value, the most common on this page; a run of another preset that differs "
              "in the scheme keys only, kernel, viscosity, boundary, density and integrator, counts as one lever: the preset; "
-             "mach is the speed-of-sound lever, v_max / c0 of the fastest expected particle, 0.1 by the automatic rules), beside that base: the head each "
+             "mach is the speed-of-sound lever, v_max / c0 of the fastest expected particle, 0.1 by the automatic rules; "
+             "reservoir_dx is the refinement lever, the spacing outside the refinement boxes over the crest and the jet "
+             "in units of the spacing inside them, 1 for one level, and its run is listed at the crest's spacing), beside that base: the head each "
              "gives (the tail mean where the run ran on past its settling, else the settled head), their difference, the lever's head against the band at its own P, "
              "the simulated time to the settled head, the core-seconds and their ratio (base / lever: above 1 the "
              "lever is cheaper), and the largest density error of each. Of several bases, the one that ran nearest "

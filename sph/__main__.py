@@ -92,6 +92,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="the speed-of-sound lever: c0 = v_fall / M for the fastest expected particle (the jet at the "
                         "outlet) instead of the rule's 10 v_fall (M = 0.1); 0.1 to 0.5, the time step grows with M "
                         "(sph/WEIR.md); the run is named ...-mach<M>")
+    w.add_argument("--refine", type=float, default=None, metavar="R",
+                   help="particles of spacing dx / 2 over the crest zone (R heads upstream of the plate and below "
+                        "the crest) and the jet, dx in the reservoir (sph/WEIR.md, Refinement); the run is named "
+                        "...-refine<R>")
     w.add_argument("--t-end", type=float, default=None, metavar="s", help="simulated time (default 30 s)")
     g = w.add_mutually_exclusive_group()
     g.add_argument("--until-steady", dest="steady", action="store_true", default=True,
@@ -455,15 +459,18 @@ def _fmt(v: float) -> str:
 
 
 def run_name(tag: str, dx: float, domain: str, start: str | None = None, start_run: str = "",
-             steady_after: float = -1.0, mach: float = MACH_RULE) -> str:
+             steady_after: float = -1.0, mach: float = MACH_RULE, refine: float = 0.0) -> str:
     """``python -m sph weir``'s default run name: tag (the Table 1 case, or Q<Q>-z<z>), spacing, domain, and
     -warm after a warm start, -from-<run> after a start from another run's state, -after<s> where the steady
-    rule's t_min is set (weir.steady_after), -mach<M> where the speed of sound is lowered (weir.mach)."""
+    rule's t_min is set (weir.steady_after), -mach<M> where the speed of sound is lowered (weir.mach),
+    -refine<R> with the refined crest and jet (weir.refine)."""
     suffix = {"weir_equations": "-warm", "run": f"-from-{Path(start_run).name}"}.get(start or "", "")
     if steady_after >= 0.0:
         suffix += f"-after{_fmt(steady_after)}"
     if mach > MACH_RULE:
         suffix += f"-mach{_fmt(mach)}"
+    if refine > 0.0:
+        suffix += f"-refine{_fmt(refine)}"
     return f"{tag}-dx{_fmt(dx)}-{domain}{suffix}"
 
 
@@ -489,6 +496,8 @@ def _weir(a: argparse.Namespace) -> int:
         ov.append(f"weir.steady_after={a.steady_after!r}")
     if a.mach is not None:
         ov.append(f"weir.mach={a.mach!r}")
+    if a.refine is not None:
+        ov.append(f"weir.refine={a.refine!r}")
     if a.t_end is not None:
         ov.append(f"run.t_end={a.t_end!r}")
     ov.append(f"run.until_steady={'true' if a.steady else 'false'}")
@@ -502,7 +511,7 @@ def _weir(a: argparse.Namespace) -> int:
     is_case = bool(case) and abs(c.get("Q", -1) - Q) < 1e-12 and abs(c.get("z", -1) - z) < 1e-12
     tag = case if is_case else f"Q{_fmt(Q)}-z{_fmt(z)}"
     name = run_name(tag, sc["numerics"]["dx"], w["domain"], w.get("start"), w.get("start_run", ""),
-                    w["steady_after"], w["mach"])
+                    w["steady_after"], w["mach"], w["refine"])
     sc["name"] = name
     res = _scene.resolve(sc, a.scene)
     run = a.out if a.out is not None else REPO / "runs" / "sph" / name

@@ -69,6 +69,7 @@ int cells_rebuild(Sim *s)
         const int d = perm[k];
         S->x[d] = P->x[k], S->y[d] = P->y[k], S->vx[d] = P->vx[k], S->vy[d] = P->vy[k], S->rho[d] = P->rho[k];
         S->msph[d] = P->msph[k], S->rep[d] = P->rep[k], S->kind[d] = P->kind[k], S->inlet[d] = P->inlet[k];
+        S->hs[d] = P->hs[k];
         S->id[d] = P->id[k], S->ax[d] = P->ax[k], S->ay[d] = P->ay[k], S->drho[d] = P->drho[k];
         S->xr[d] = P->x[k], S->yr[d] = P->y[k]; /* the build position */
     }

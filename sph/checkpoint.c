@@ -57,24 +57,24 @@ uint64_t file_hash(const char *path)
 }
 
 /* the particle arrays, in this order (tags are their names in sph.h) */
-#define NPD 23
+#define NPD 24
 static const char *const PD_NAMES[NPD] = {"x",  "y",   "vx",  "vy",   "rho", "x0",   "y0",
                                            "vx0", "vy0", "rho0s", "ax", "ay",  "drho", "p",
                                            "pr2", "c",   "msph", "rep", "mumax", "irho", "celld",
-                                           "xr",  "yr"};
+                                           "xr",  "yr",  "hs"};
 static void pd_arrays(const Particles *P, double **a)
 {
     double *v[NPD] = {P->x,  P->y,  P->vx,  P->vy,   P->rho, P->x0,   P->y0,
                       P->vx0, P->vy0, P->rho0s, P->ax, P->ay,  P->drho, P->p,
                       P->pr2, P->c,  P->msph, P->rep, P->mumax, P->irho, P->celld,
-                      P->xr,  P->yr};
+                      P->xr,  P->yr,  P->hs};
     memcpy(a, v, sizeof v);
 }
 
 /* scalar records: the order is the format */
 enum {
     I_STEP, I_NEXT_ID, I_INJ, I_REM, I_LOST, I_CROSSED, I_ENERGY_ON, I_WARNED, I_NSNAP, I_LAST_SNAP, I_C0, I_C1,
-    I_C2, I_PROBES_BYTES, I_N, I_CAP, I_NX, I_NY, I_NINLETS, I_NSER, I_SETTLED, I_THREADS, I_RESUMED, I_BUILDS, NI64
+    I_C2, I_PROBES_BYTES, I_N, I_CAP, I_NX, I_NY, I_NINLETS, I_NSER, I_SETTLED, I_THREADS, I_RESUMED, I_BUILDS, I_SPLIT, NI64
 };
 enum {
     F_T, F_DT, F_DTMIN, F_DTMAX, F_PSTEPS, F_ZREF, F_EREF, F_EMIN, F_GAIN, F_RHOERR, F_TRHOERR, F_MACH, F_TMACH,
@@ -118,7 +118,7 @@ int checkpoint_write(const char *dir, const Sim *s, const RunState *rs, uint64_t
     int64_t I[NI64];
     double F[NF64];
     I[I_STEP] = s->step, I[I_NEXT_ID] = s->next_id, I[I_INJ] = s->n_injected, I[I_REM] = s->n_removed;
-    I[I_LOST] = s->n_lost, I[I_CROSSED] = s->n_crossed, I[I_ENERGY_ON] = s->energy_on;
+    I[I_LOST] = s->n_lost, I[I_CROSSED] = s->n_crossed, I[I_ENERGY_ON] = s->energy_on, I[I_SPLIT] = s->n_split;
     I[I_WARNED] = s->warned_density, I[I_NSNAP] = rs->nsnap, I[I_LAST_SNAP] = rs->last_snap_step;
     I[I_C0] = rs->counts0[0], I[I_C1] = rs->counts0[1], I[I_C2] = rs->counts0[2];
     I[I_PROBES_BYTES] = rs->probes_bytes, I[I_N] = P->n, I[I_CAP] = P->cap, I[I_NX] = s->cl.nx;
@@ -334,7 +334,7 @@ int checkpoint_read(const char *dir, Sim *s, RunState *rs, uint64_t scene_hash, 
     P->n = n;
     s->S.n = 0;
     s->step = I[I_STEP], s->next_id = I[I_NEXT_ID], s->n_injected = I[I_INJ], s->n_removed = I[I_REM];
-    s->n_lost = I[I_LOST], s->n_crossed = I[I_CROSSED], s->energy_on = (int)I[I_ENERGY_ON];
+    s->n_lost = I[I_LOST], s->n_crossed = I[I_CROSSED], s->energy_on = (int)I[I_ENERGY_ON], s->n_split = I[I_SPLIT];
     s->warned_density = (int)I[I_WARNED], s->cell_builds = I[I_BUILDS];
     rs->last_snap_step = I[I_LAST_SNAP];
     rs->counts0[0] = (int)I[I_C0], rs->counts0[1] = (int)I[I_C1], rs->counts0[2] = (int)I[I_C2];

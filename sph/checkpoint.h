@@ -8,7 +8,7 @@
 #include "sph.h"
 
 #define CKPT_MAGIC "WLSPHCK\n"
-#define CKPT_VERSION 2
+#define CKPT_VERSION 3
 #define CKPT_NAME "checkpoint.bin"
 
 typedef struct {

@@ -4,11 +4,11 @@
 #if defined(SCHEME_HEADERS) && !defined(SPH_DENSITY_CONTINUITY_H)
 #define SPH_DENSITY_CONTINUITY_H
 
-static inline void continuity_pair(const PairCtx *k, double F, double vr, double mi, double mj, double rhoi,
+static inline void continuity_pair(const PairCtx *k, double h, double F, double vr, double mi, double mj, double rhoi,
                                    double rhoj, double irhoj, double Vi, double dy, double r2, double ieta,
                                    double *di, double *dj)
 {
-    (void)k, (void)rhoi, (void)rhoj, (void)irhoj, (void)Vi, (void)dy, (void)r2, (void)ieta;
+    (void)k, (void)h, (void)rhoi, (void)rhoj, (void)irhoj, (void)Vi, (void)dy, (void)r2, (void)ieta;
     const double cont = F * vr; /* Eq. 9, per unit mass of the other */
     *di = mj * cont, *dj = mi * cont;
 }

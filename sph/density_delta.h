@@ -15,13 +15,14 @@ static inline double delta_diffusion(double dcoef, double rhoi, double rhoj, dou
     return dcoef * ((rhoj - rhoi) - gc2 * dy) * (-F * r2) * ieta;
 }
 
-/* Eq. 9 plus the diffusion, antisymmetric in i, j: i gets base V_j, j gets -base V_i */
-static inline void delta_pair(const PairCtx *k, double F, double vr, double mi, double mj, double rhoi,
+/* Eq. 9 plus the diffusion, antisymmetric in i, j: i gets base V_j, j gets -base V_i; h = the pair's smoothing
+ * length [m] (dcoef = 2 delta h c0 = dcoef1 h) */
+static inline void delta_pair(const PairCtx *k, double h, double F, double vr, double mi, double mj, double rhoi,
                               double rhoj, double irhoj, double Vi, double dy, double r2, double ieta, double *di,
                               double *dj)
 {
-    continuity_pair(k, F, vr, mi, mj, rhoi, rhoj, irhoj, Vi, dy, r2, ieta, di, dj); /* Eq. 9 */
-    const double base = delta_diffusion(k->dcoef, rhoi, rhoj, k->gc2, dy, F, r2, ieta);
+    continuity_pair(k, h, F, vr, mi, mj, rhoi, rhoj, irhoj, Vi, dy, r2, ieta, di, dj); /* Eq. 9 */
+    const double base = delta_diffusion(k->dcoef1 * h, rhoi, rhoj, k->gc2, dy, F, r2, ieta);
     *di += base * mj * irhoj; /* Molteni & Colagrossi (2009) */
     *dj -= base * Vi;
 }

@@ -72,11 +72,12 @@ static void make_ctx(Sim *s, PairCtx *k)
     k->eta2 = 0.01 * h * h;                         /* Eq. 14 [m^2] */
     k->alpha = s->sc.alpha, k->beta = s->sc.beta;   /* Eq. 13 [-] */
     k->nu4 = 4.0 * s->sc.nu;                        /* Lo & Shao (2002) [m^2/s] */
-    k->dcoef = 2.0 * s->sc.delta * h * s->c0;       /* delta-SPH [m^2/s] */
+    k->dcoef1 = 2.0 * s->sc.delta * s->c0;          /* delta-SPH 2 delta c0 [m/s], times the pair's h */
+    k->dcoef = k->dcoef1 * h;                       /* 2 delta h c0 [m^2/s] */
     k->gc2 = s->sc.rho0 * s->gnorm / (s->c0 * s->c0); /* hydrostatic correction [kg/m^4] */
     k->D = s->D, k->r02 = s->r0 * s->r0;            /* Monaghan (1994) [m^2/s^2], [m^2] */
     k->X = P->x, k->Y = P->y, k->VX = P->vx, k->VY = P->vy, k->RHO = P->rho, k->PR2 = P->pr2, k->C = P->c;
-    k->MS = P->msph, k->REP = P->rep, k->IRHO = P->irho;
+    k->MS = P->msph, k->REP = P->rep, k->IRHO = P->irho, k->H = P->hs;
     k->cell = P->cell;
     k->pad = P->n; /* the first padding particle (particles_pad): beyond every support */
     k->CELLD = P->celld;
@@ -99,7 +100,8 @@ typedef struct {
     ViscKind v;
     BoundaryKind b;
     DensityKind d;
-    ForceFn sym, gather;
+    ForceFn sym, gather;       /* one smoothing length */
+    ForceFn symvh, gathervh;   /* per-particle smoothing lengths (refine.c) */
 } ForceEntry;
 static const ForceEntry FORCE_FNS[] = {
 #define FL_TEMPLATE "forces_table.h"
@@ -107,11 +109,13 @@ static const ForceEntry FORCE_FNS[] = {
 #undef FL_TEMPLATE
 };
 
-ForceFn forces_loop_fn(KernelKind kern, ViscKind visc, BoundaryKind bnd, DensityKind dens, int symmetric)
+ForceFn forces_loop_fn(KernelKind kern, ViscKind visc, BoundaryKind bnd, DensityKind dens, int symmetric,
+                       int varh)
 {
     for (size_t e = 0; e < sizeof FORCE_FNS / sizeof FORCE_FNS[0]; e++) {
         const ForceEntry *f = &FORCE_FNS[e];
-        if (f->k == kern && f->v == visc && f->b == bnd && f->d == dens) return symmetric ? f->sym : f->gather;
+        if (f->k == kern && f->v == visc && f->b == bnd && f->d == dens)
+            return varh ? (symmetric ? f->symvh : f->gathervh) : (symmetric ? f->sym : f->gather);
     }
     return NULL;
 }
@@ -153,7 +157,7 @@ void forces_compute_mode(Sim *s, int symmetric)
     particles_pad(&s->P, s->sc.rho0);
     PairCtx k;
     make_ctx(s, &k);
-    const ForceFn fn = forces_loop_fn(s->sc.kernel, s->sc.visc, s->sc.boundary, s->sc.density, symmetric);
+    const ForceFn fn = forces_loop_fn(s->sc.kernel, s->sc.visc, s->sc.boundary, s->sc.density, symmetric, s->varh);
     if (symmetric) {
         forces_chunks(s);
         fn(s, &k);                        /* EOS, pairs, sums and body force in one parallel region */

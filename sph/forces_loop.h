@@ -9,6 +9,7 @@ static void FL_NAME_I(const PairCtx *restrict k, int i, double out[4])
 {
     const PairCtx kc = *k; /* the hooks' constants, loop-invariant */
     const double h = kc.h, eta2 = kc.eta2, r02 = kc.r02, invh = kc.invh;
+    (void)h, (void)eta2, (void)invh; /* the refined loops (FL_VARH) take the pair's own */
     const double *restrict X = kc.X, *restrict Y = kc.Y, *restrict VX = kc.VX, *restrict VY = kc.VY;
     const double *restrict RHO = kc.RHO, *restrict PR2 = kc.PR2, *restrict C = kc.C;
     const double *restrict MS = kc.MS, *restrict REP = kc.REP, *restrict IRHO = kc.IRHO, *restrict CD = kc.CELLD;
@@ -17,6 +18,10 @@ static void FL_NAME_I(const PairCtx *restrict k, int i, double out[4])
     const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], pr2i = PR2[i], ci = C[i];
     const double mi = MS[i];
     const double Vi = mi * IRHO[i];
+#if FL_VARH
+    const double *restrict H = kc.H;
+    const double hi = H[i];
+#endif
     const int c = kc.cell[i]; /* the cell of the last build */
     double axi = 0.0, ayi = 0.0, dri = 0.0, mui = 0.0;
     for (int row = c - nx; row <= c + nx; row += nx) {
@@ -32,24 +37,25 @@ static void FL_NAME_I(const PairCtx *restrict k, int i, double out[4])
             const double r2 = dx * dx + dy * dy;
             const double r2s = r2 > 0.0 ? r2 : r02;          /* guard the self pair (its terms are 0) */
             const double rinv = inv_sqrt(r2s);               /* 1/r; gives 1/q and 1/r^2 too */
-            const double q = r2 * rinv * invh;
-            const double F = FL_KERN(F3)(q, h, h * rinv);   /* grad_i W_ij = F r_ij; 0 for q >= 2 */
+            FL_PAIR_H(H[j]);                                 /* hij, invhij, eta2ij: the pair's h, 1/h, eta^2 */
+            const double q = r2 * rinv * invhij;
+            const double F = FL_KERN(F3)(q, hij, hij * rinv); /* grad_i W_ij = F r_ij; 0 for q >= 2 */
             const double dvx = vxi - VX[j], dvy = vyi - VY[j];
             const double vr = dvx * dx + dvy * dy;           /* v_ij . r_ij */
-            const double ieta = 1.0 / (r2 + eta2);
-            const double mu = FL_VISC(mu)(&kc, vr, r2, ieta);                  /* Eq. 14 */
+            const double ieta = 1.0 / (r2 + eta2ij);
+            const double mu = FL_VISC(mu)(&kc, hij, vr, r2, ieta);                   /* Eq. 14 */
             const double irs = 1.0 / (rhoi + RHO[j]);        /* 1 / (2 rho_ij) */
-            const double Pi = FL_VISC(Pi)(&kc, mu, ci, C[j], irs);             /* Eq. 13 */
+            const double Pi = FL_VISC(Pi)(&kc, mu, ci, C[j], irs);              /* Eq. 13 */
             const double mj = MS[j];
+            const double kr = FL_BOUND(force)(&kc, rinv * rinv, r2);           /* wall force */
             const double pij = momentum_pair(pr2i, PR2[j], Pi, F);            /* Eq. 10 */
-            const double kr = FL_BOUND(force)(&kc, rinv * rinv, r2);          /* wall force */
             const double fi = -mj * pij + REP[j] * kr;
             double lvx = 0.0, lvy = 0.0;
             FL_VISC(vel)(&kc, F, r2, ieta, irs, dvx, dvy, &lvx, &lvy);
             axi += fi * dx + mj * lvx;
             ayi += fi * dy + mj * lvy;
             double di, dj;
-            FL_DENS(pair)(&kc, F, vr, mi, mj, rhoi, RHO[j], IRHO[j], Vi, dy, r2, ieta, &di, &dj); /* Eq. 9 [+ delta] */
+            FL_DENS(pair)(&kc, hij, F, vr, mi, mj, rhoi, RHO[j], IRHO[j], Vi, dy, r2, ieta, &di, &dj); /* Eq. 9 [+ delta] */
             (void)dj;
             dri += di;
             const double am = mu < 0.0 ? -mu : mu;

@@ -24,6 +24,7 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
 {
     const PairCtx kc = *k; /* the hooks' constants, loop-invariant */
     const double h = kc.h, h2x4 = kc.h2x4, eta2 = kc.eta2, r02 = kc.r02, invh = kc.invh;
+    (void)h, (void)h2x4, (void)eta2, (void)invh; /* the refined loops (FL_VARH) take the pair's own */
     const double *restrict X = kc.X, *restrict Y = kc.Y, *restrict VX = kc.VX, *restrict VY = kc.VY;
     const double *restrict RHO = kc.RHO, *restrict PR2 = kc.PR2, *restrict C = kc.C;
     const double *restrict MS = kc.MS, *restrict REP = kc.REP, *restrict IRHO = kc.IRHO;
@@ -32,6 +33,10 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
     const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], pr2i = PR2[i], ci = C[i];
     const double mi = MS[i], repi = REP[i];
     const double Vi = mi * IRHO[i];
+#if FL_VARH
+    const double *restrict H = kc.H;
+    const double hi = H[i];
+#endif
     const int c = kc.cell[i]; /* the cell of the last build, so every pair is met exactly once */
     double axi = 0.0, ayi = 0.0, dri = 0.0, mui = 0.0;
     long L[FL_CHUNK]; /* the neighbours within 2h, padded; 64-bit so that the gathers' index vectors are as
@@ -54,7 +59,12 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
             for (int j = j0; j < j1; j++) {
                 const double dx = xi - X[j], dy = yi - Y[j];
                 L[m] = j;
+#if FL_VARH
+                const double hs = hi + H[j]; /* 2 h_ij */
+                m += dx * dx + dy * dy < hs * hs;
+#else
                 m += dx * dx + dy * dy < h2x4;
+#endif
             }
             j0 = j1;
         }
@@ -67,27 +77,28 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
             const double r2 = dx * dx + dy * dy;
             const double r2s = r2 > 0.0 ? r2 : r02;      /* guard coincident particles (terms are 0) */
             const double rinv = inv_sqrt(r2s);           /* 1/r; gives 1/q and 1/r^2 too */
-            const double q = r2 * rinv * invh;
-            const double F = FL_KERN(F3)(q, h, h * rinv); /* grad_i W_ij = F r_ij = -grad_j W_ji */
+            FL_PAIR_H(H[j]);                             /* hij, invhij, eta2ij: the pair's h, 1/h, eta^2 */
+            const double q = r2 * rinv * invhij;
+            const double F = FL_KERN(F3)(q, hij, hij * rinv); /* grad_i W_ij = F r_ij = -grad_j W_ji */
             const double dvx = vxi - VX[j], dvy = vyi - VY[j];
             const double vr = dvx * dx + dvy * dy;       /* v_ij . r_ij = v_ji . r_ji */
-            const double ieta = 1.0 / (r2 + eta2);
-            const double mu = FL_VISC(mu)(&kc, vr, r2, ieta);              /* Eq. 14 */
+            const double ieta = 1.0 / (r2 + eta2ij);
+            const double mu = FL_VISC(mu)(&kc, hij, vr, r2, ieta);               /* Eq. 14 */
             const double irs = 1.0 / (rhoi + RHO[j]);    /* 1 / (2 rho_ij) */
-            const double Pi = FL_VISC(Pi)(&kc, mu, ci, C[j], irs);         /* Eq. 13 */
+            const double Pi = FL_VISC(Pi)(&kc, mu, ci, C[j], irs);          /* Eq. 13 */
             const double mj = MS[j];
+            const double kr = FL_BOUND(force)(&kc, rinv * rinv, r2);       /* wall force, e.g. Monaghan (1994) */
             const double pij = momentum_pair(pr2i, PR2[j], Pi, F);        /* Eq. 10, symmetric in i, j */
-            const double kr = FL_BOUND(force)(&kc, rinv * rinv, r2);      /* wall force, e.g. Monaghan (1994) */
             const double fi = -mj * pij + REP[j] * kr;   /* a_i += fi r_ij */
             const double fj = mi * pij - repi * kr;      /* a_j += fj r_ij */
             double lvx = 0.0, lvy = 0.0;
-            FL_VISC(vel)(&kc, F, r2, ieta, irs, dvx, dvy, &lvx, &lvy);    /* e.g. Lo & Shao (2002) */
+            FL_VISC(vel)(&kc, F, r2, ieta, irs, dvx, dvy, &lvx, &lvy);     /* e.g. Lo & Shao (2002) */
             axi += fi * dx + mj * lvx;
             ayi += fi * dy + mj * lvy;
             JX[t] = fj * dx - mi * lvx;
             JY[t] = fj * dy - mi * lvy;
             double di, dj;
-            FL_DENS(pair)(&kc, F, vr, mi, mj, rhoi, RHO[j], IRHO[j], Vi, dy, r2, ieta, &di, &dj); /* Eq. 9 [+ delta] */
+            FL_DENS(pair)(&kc, hij, F, vr, mi, mj, rhoi, RHO[j], IRHO[j], Vi, dy, r2, ieta, &di, &dj); /* Eq. 9 [+ delta] */
             dri += di;
             JD[t] = dj;
             const double am = mu < 0.0 ? -mu : mu;

@@ -33,8 +33,9 @@ void sim_diagnostics(const Sim *s, Diagnostics *d)
         if (k == KIND_FLUID) {
             nf++;
             const double w2 = P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i];
-            ek += 0.5 * m * w2;
-            ep += m * (-(gx * P->x[i] + gy * P->y[i]) - s->gnorm * s->z_ref); /* m |g| (z - z_ref) */
+            const double mi = s->varh ? P->msph[i] : m; /* refine.c: two levels */
+            ek += 0.5 * mi * w2;
+            ep += mi * (-(gx * P->x[i] + gy * P->y[i]) - s->gnorm * s->z_ref); /* m |g| (z - z_ref) */
             const double e = fabs(P->rho[i] / rho0 - 1.0);
             if (w2 > v2) v2 = w2, iv = i;
             if (e > re) re = e, ir = i;
@@ -42,7 +43,7 @@ void sim_diagnostics(const Sim *s, Diagnostics *d)
         /* internal energy wherever the density evolves: fluid, and wall particles whose density evolves
          * (fixed, so their share of the pair work is stored there; dynamic walls, Crespo et al. 2007) */
         if (k == KIND_FLUID || (k == KIND_BOUNDARY && P->rep[i] == 0.0 && wall_internal))
-            ei += m * tait_energy(P->rho[i], rho0, s->B, s->sc.gamma); /* eos.h */
+            ei += (s->varh ? P->msph[i] : m) * tait_energy(P->rho[i], rho0, s->B, s->sc.gamma); /* eos.h */
     }
     ei += boundary_energy(s); /* what the walls store beyond that (e.g. Lennard-Jones, boundary_repulsive.h) */
     ei += contact_energy(s); /* the wall-contact potential (boundary_contact.h) */

@@ -27,13 +27,13 @@ double sim_timestep(Sim *s)
         a2max = a2 > a2max ? a2 : a2max;
         v2max = v2 > v2max ? v2 : v2max;
     }
-    const double h = s->h;
+    const double h = s->h_min; /* the smallest smoothing length (refine.c: the fine level's) */
     double dt = h / (fmax(cmax, s->c0) + mumax);                /* Courant + viscous, Monaghan (1992) */
     if (a2max > 0) dt = fmin(dt, sqrt(h / sqrt(a2max)));        /* body force */
     dt *= s->sc.cfl;
     const double vdt = visc_dt(s);                              /* the viscosity's own limit */
     if (isfinite(vdt)) dt = fmin(dt, vdt);
-    const double margin = s->cl.size - 2.0 * h;                 /* the cell skin [m] */
+    const double margin = s->cl.size - 2.0 * s->h;              /* the cell skin [m] */
     if (v2max > 0) dt = fmin(dt, 0.4 * margin / sqrt(v2max));
     return dt;
 }
@@ -215,5 +215,6 @@ int sim_step(Sim *s)
     r = walls_check(s);
     if (r) return r;
     openbc_apply(s);
+    refine_split(s); /* coarse fluid that entered a refinement box (refine.c) */
     return 0;
 }

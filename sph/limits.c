@@ -46,8 +46,11 @@ int limits_check(const Scene *sc, const LimitOptions *lo, char *err, int errlen)
 {
     const double dx = sc->dx, h = sc->h_over_dx * dx;
     const double size = 2.0 * h * 1.05; /* cell side, setup.c */
+    /* refinement boxes (refine.c): at most every fluid particle of the fine level (four per coarse one), the
+     * walls at the fine spacing (setup.c) */
+    const double fine = sc->nrefine > 0 ? 4.0 : 1.0, wdx = sc->nrefine > 0 ? 0.5 * dx : dx;
     WallLayout wl; /* where the boundary treatment puts its wall particles */
-    boundary_layout(sc->boundary, h, dx, &wl);
+    boundary_layout(sc->boundary, h, wdx, &wl);
     const double wl_layers = wl.layers, wl_ds = wl.ds;
     const double in_layers = ceil(2.0 * h / dx) + 1.0;
     /* geometry bounding box (domain, every vertex, wall layers and inlet buffers beside them) */
@@ -60,8 +63,8 @@ int limits_check(const Scene *sc, const LimitOptions *lo, char *err, int errlen)
         polygon_bbox(r->poly, r->nv, bb);
         const double x0 = bb[0], y0 = bb[1], x1 = bb[2], y1 = bb[3];
         const double cand = (floor((x1 - x0) / dx + 1e-9) + 1.0) * (floor((y1 - y0) / dx + 1e-9) + 1.0);
-        fluid += cand;
-        work += cand * r->nv; /* the point-in-polygon and edge-distance tests of every lattice point */
+        fluid += fine * cand;
+        work += fine * cand * r->nv; /* the point-in-polygon and edge-distance tests of every lattice point */
         verts += r->nv;
         bx0 = fmin(bx0, x0), by0 = fmin(by0, y0), bx1 = fmax(bx1, x1), by1 = fmax(by1, y1);
     }
@@ -89,7 +92,7 @@ int limits_check(const Scene *sc, const LimitOptions *lo, char *err, int errlen)
         const Inlet *in = &sc->inlets[k];
         const double L = hypot(in->p1[0] - in->p0[0], in->p1[1] - in->p0[1]);
         buffers += in_layers * (floor(L / dx + 0.5) + 1.0);
-        inflow += in->q * sc->t_end / (dx * dx); /* every particle that can come in during t_end */
+        inflow += fine * in->q * sc->t_end / (dx * dx); /* every particle that can come in during t_end (split) */
         const double back = (in_layers + 1.0) * dx + size;
         bx0 = fmin(bx0, fmin(in->p0[0], in->p1[0]) - back), bx1 = fmax(bx1, fmax(in->p0[0], in->p1[0]) + back);
         by0 = fmin(by0, fmin(in->p0[1], in->p1[1]) - back), by1 = fmax(by1, fmax(in->p0[1], in->p1[1]) + back);
@@ -186,7 +189,8 @@ int limits_check_overlap(const Sim *s, char *err, int errlen)
 {
     const Particles *P = &s->P;
     const CellList *cl = &s->cl;
-    const double lim2 = 0.25 * s->sc.dx * s->sc.dx;
+    const double d = s->varh ? s->dx_fine : s->sc.dx; /* the finest lattice (refine.c) */
+    const double lim2 = 0.25 * d * d;
     for (int c = cl->nx; c < cl->nx * (cl->ny - 1); c++)
         for (int i = cl->start[c]; i < cl->start[c + 1]; i++) {
             if (P->kind[i] != KIND_FLUID) continue;

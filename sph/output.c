@@ -95,6 +95,9 @@ int write_vtp(const Sim *s, const char *path)
     int32_t *kind = sph_alloc(sizeof(int32_t) * (size_t)(m + 1), "a snapshot");
     int64_t *id = sph_alloc(sizeof(int64_t) * (size_t)(m + 1), "a snapshot");
     int64_t *conn = sph_alloc(sizeof(int64_t) * (size_t)(m + 1), "a snapshot");
+    /* with refinement boxes (refine.c) each particle's smoothing length and mass too */
+    float *hs = s->varh ? sph_alloc(sizeof(float) * (size_t)(m + 1), "a snapshot") : NULL;
+    float *ms = s->varh ? sph_alloc(sizeof(float) * (size_t)(m + 1), "a snapshot") : NULL;
     const double rho0 = s->sc.rho0;
     int k = 0;
     for (int i = 0; i < P->n; i++) {
@@ -105,6 +108,7 @@ int write_vtp(const Sim *s, const char *path)
         pr[k] = (float)eos_pressure(P->rho[i], rho0, s->B, s->sc.gamma); /* Eq. 7 */
         kind[k] = P->kind[i];
         id[k] = P->id[i];
+        if (hs) hs[k] = (float)P->hs[i], ms[k] = (float)P->msph[i];
         conn[k] = k;
         k++;
     }
@@ -112,7 +116,7 @@ int write_vtp(const Sim *s, const char *path)
     snprintf(tmp, sizeof tmp, "%s.tmp", path);
     FILE *f = fopen(tmp, "wb");
     if (!f) {
-        free(pts), free(vel), free(pr), free(rho), free(kind), free(id), free(conn);
+        free(pts), free(vel), free(pr), free(rho), free(kind), free(id), free(conn), free(hs), free(ms);
         return -1;
     }
     errno = 0;
@@ -130,6 +134,12 @@ int write_vtp(const Sim *s, const char *path)
     b64_block(f, kind, sizeof(int32_t) * (size_t)m);
     fprintf(f, "\n</DataArray>\n<DataArray type=\"Int64\" Name=\"id\" format=\"binary\">\n");
     b64_block(f, id, sizeof(int64_t) * (size_t)m);
+    if (hs) {
+        fprintf(f, "\n</DataArray>\n<DataArray type=\"Float32\" Name=\"h\" format=\"binary\">\n");
+        b64_block(f, hs, sizeof(float) * (size_t)m);
+        fprintf(f, "\n</DataArray>\n<DataArray type=\"Float32\" Name=\"mass\" format=\"binary\">\n");
+        b64_block(f, ms, sizeof(float) * (size_t)m);
+    }
     fprintf(f, "\n</DataArray>\n</PointData>\n<Points>\n"
                "<DataArray type=\"Float32\" Name=\"Points\" NumberOfComponents=\"3\" format=\"binary\">\n");
     b64_block(f, pts, sizeof(float) * 3 * (size_t)m);
@@ -140,7 +150,7 @@ int write_vtp(const Sim *s, const char *path)
     fprintf(f, "\n</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"binary\">\n");
     b64_block(f, conn, sizeof(int64_t) * (size_t)m);
     fprintf(f, "\n</DataArray>\n</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n");
-    free(pts), free(vel), free(pr), free(rho), free(kind), free(id), free(conn);
+    free(pts), free(vel), free(pr), free(rho), free(kind), free(id), free(conn), free(hs), free(ms);
     return commit(f, tmp, path);
 }
 

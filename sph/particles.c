@@ -43,8 +43,8 @@ int sph_icount(double v)
 
 #define DARRAYS(P) &P->x, &P->y, &P->vx, &P->vy, &P->rho, &P->x0, &P->y0, &P->vx0, &P->vy0, &P->rho0s, \
     &P->ax, &P->ay, &P->drho, &P->p, &P->pr2, &P->c, &P->msph, &P->rep, &P->mumax, &P->irho, &P->celld, \
-    &P->xr, &P->yr
-#define NDARRAYS 23
+    &P->xr, &P->yr, &P->hs
+#define NDARRAYS 24
 
 static void *grow(void *p, size_t n)
 {
@@ -111,6 +111,9 @@ int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, 
     P->id[i] = s->next_id++;
     double msph = s->mass, rep = 0.0;
     if (kind == KIND_BOUNDARY) boundary_particle(s, &msph, &rep); /* the boundary treatment's wall particle */
+    double hs = s->h;
+    if (s->varh && refine_inside(&s->sc, x, y)) hs = s->h_min, msph *= 0.25; /* refine.c: the fine level */
+    P->hs[i] = hs;
     P->msph[i] = msph;
     P->rep[i] = rep;
     P->cell[i] = 0;
@@ -126,6 +129,7 @@ void particles_pad(Particles *P, double rho0)
         P->vx[i] = P->vy[i] = 0.0;
         P->rho[i] = rho0, P->irho[i] = 1.0 / rho0;
         P->p[i] = P->pr2[i] = P->c[i] = P->msph[i] = P->rep[i] = 0.0;
+        P->hs[i] = 0.0; /* with r > 1e29 its pairs are outside every support */
         P->celld[i] = 1e30;
         P->kind[i] = KIND_REMOVED;
     }

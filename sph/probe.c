@@ -2,7 +2,8 @@
  * Method: the fluid particles in the strip |x_i - x| < dx are sorted by height; starting from the lowest,
  * the column is followed upwards while consecutive particles are less than 2 dx apart (a larger gap means
  * spray or a detached jet above the column); the surface is the top of that column plus dx/2 (a particle
- * stands for a dx x dx square). NaN if the strip holds no fluid particle (dry). */
+ * stands for a dx x dx square). NaN if the strip holds no fluid particle (dry). With refinement boxes
+ * (refine.c) the strip and the gaps keep the coarse dx; a fine top particle adds dx / 4. */
 #include <math.h>
 #include <stdlib.h>
 
@@ -28,6 +29,15 @@ static int strip_add(const Particles *P, int i0, int i1, double x, double dx, do
     return m;
 }
 
+/* the height of the top particle of the column of heights buf (m of them) that starts at the lowest */
+static double probe_column(double *buf, int m, double dx)
+{
+    qsort(buf, (size_t)m, sizeof(double), cmp_double);
+    int k = 0;
+    while (k + 1 < m && buf[k + 1] - buf[k] < 2.0 * dx) k++;
+    return buf[k];
+}
+
 double probe_surface(const Sim *s, double x)
 {
     const Particles *P = &s->P;
@@ -50,8 +60,11 @@ double probe_surface(const Sim *s, double x)
         m = strip_add(P, 0, P->n, x, dx, &buf, &cap, m);
     }
     if (m == 0) return NAN;
-    qsort(buf, (size_t)m, sizeof(double), cmp_double);
-    int k = 0;
-    while (k + 1 < m && buf[k + 1] - buf[k] < 2.0 * dx) k++;
-    return buf[k] + 0.5 * dx;
+    const double top = probe_column(buf, m, dx);
+    if (s->varh) /* the top particle's own spacing (refine.c): a fine one stands for a square of dx / 2 */
+        for (int i = 0; i < P->n; i++)
+            if (P->kind[i] == KIND_FLUID && P->y[i] == top && fabs(P->x[i] - x) < dx && P->hs[i] < s->h)
+                return top + 0.5 * s->dx_fine;
+    return top + 0.5 * dx;
 }
+

@@ -72,6 +72,19 @@ static void add_scene_params(cJSON *o, const Sim *s)
     cJSON_AddNumberToObject(nm, "h_over_dx", sc->h_over_dx);
     cJSON_AddNumberToObject(nm, "h", s->h);
     cJSON_AddNumberToObject(nm, "mass", s->mass);
+    if (s->varh) { /* refine.c: the fine level */
+        cJSON_AddNumberToObject(nm, "dx_fine", s->dx_fine);
+        cJSON_AddNumberToObject(nm, "h_fine", s->h_min);
+        cJSON_AddNumberToObject(nm, "mass_fine", s->mass_fine);
+        cJSON *rb = cJSON_AddArrayToObject(nm, "refine");
+        for (int k = 0; k < sc->nrefine; k++) {
+            cJSON *b = cJSON_CreateObject();
+            cJSON_AddStringToObject(b, "name", sc->refine[k].name);
+            cJSON *v = cJSON_AddArrayToObject(b, "box");
+            for (int q = 0; q < 4; q++) cJSON_AddItemToArray(v, cJSON_CreateNumber(sc->refine[k].box[q]));
+            cJSON_AddItemToArray(rb, b);
+        }
+    }
     cJSON_AddNumberToObject(nm, "cfl", sc->cfl);
     cJSON_AddStringToObject(nm, "kernel", scheme_name(KERNEL_NAMES, sc->kernel));
     cJSON_AddStringToObject(nm, "viscosity", scheme_name(VISC_NAMES, sc->visc));
@@ -150,6 +163,15 @@ static int write_summary(const char *dir, const Sim *s, const char *status, cons
     cJSON_AddNumberToObject(pc, "removed", (double)s->n_removed);
     cJSON_AddNumberToObject(pc, "lost", (double)s->n_lost);
     cJSON_AddNumberToObject(pc, "crossed_wall", (double)s->n_crossed);
+    /* refine.c: each split adds three fluid particles (fluid_final = fluid_initial + injected + 3 split
+     * - removed - lost) */
+    cJSON_AddNumberToObject(pc, "split", (double)s->n_split);
+    if (s->varh) { /* fine fluid particles outside every box: never merged back, they carry two levels there */
+        int stray = 0;
+        for (int i = 0; i < s->P.n; i++)
+            stray += s->P.kind[i] == KIND_FLUID && s->P.hs[i] < s->h && !refine_inside(&s->sc, s->P.x[i], s->P.y[i]);
+        cJSON_AddNumberToObject(pc, "fine_outside_boxes", stray);
+    }
     cJSON_AddNumberToObject(o, "steps", (double)s->step);
     cJSON_AddNumberToObject(o, "cell_builds", (double)s->cell_builds);
     cJSON_AddNumberToObject(o, "t", s->t);

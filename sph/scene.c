@@ -530,6 +530,30 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
         if (!c.bad && (bx[2] <= bx[0] || bx[3] <= bx[1]))
             fail(&c, p, "must be [xmin, ymin, xmax, ymax] with max > min", get(e, "box"));
     }
+    const cJSON *rl = get(root, "refine");
+    sc->nrefine = cJSON_GetArraySize(rl);
+    if (!c.bad && sc->nrefine > SPH_MAX_REFINE) {
+        char msg[64];
+        snprintf(msg, sizeof msg, "too many refinement boxes (at most %d)", SPH_MAX_REFINE);
+        fail(&c, "refine", msg, rl);
+    }
+    /* the fine level's walls are dynamic boundary particles (refine.c); the other treatments have no fine level */
+    if (!c.bad && sc->nrefine > 0 && sc->boundary != BOUNDARY_DYNAMIC)
+        fail(&c, "refine", "needs numerics.boundary = \"dynamic\" (the refined walls are dynamic boundary particles)",
+             rl);
+    if (c.bad) sc->nrefine = 0;
+    sc->refine = sph_calloc((size_t)sc->nrefine + 1, sizeof(Refine), "refine");
+    for (int i = 0; i < sc->nrefine && !c.bad; i++) {
+        const cJSON *e = cJSON_GetArrayItem(rl, i);
+        char p[96];
+        item_name(&c, e, "refine", i, sc->refine[i].name);
+        snprintf(p, sizeof p, "refine[%d].box", i);
+        double *bx = sc->refine[i].box;
+        vec(get(e, "box"), bx, 4);
+        if (!c.bad && (bx[2] <= bx[0] || bx[3] <= bx[1]))
+            fail(&c, p, "must be [xmin, ymin, xmax, ymax] with max > min", get(e, "box"));
+    }
+    if (c.bad) sc->nrefine = 0;
     const cJSON *pl = get(root, "probes");
     sc->nprobes = cJSON_GetArraySize(pl);
     if (!c.bad && sc->nprobes > SPH_MAX_PROBES) {
@@ -561,5 +585,6 @@ void scene_free(Scene *sc)
     free(sc->walls);
     free(sc->inlets);
     free(sc->outlets);
+    free(sc->refine);
     memset(sc, 0, sizeof *sc);
 }

@@ -46,6 +46,7 @@ LIMIT_SETUP_WORK = CORE_LIMITS["SPH_MAX_SETUP_WORK"]  # point-in-polygon tests o
 LIMIT_STEPS = CORE_LIMITS["SPH_MAX_STEPS"]
 MAX_INLETS = int(CORE_LIMITS["SPH_MAX_INLETS"])
 MAX_OUTLETS = int(CORE_LIMITS["SPH_MAX_OUTLETS"])
+MAX_REFINE = int(CORE_LIMITS["SPH_MAX_REFINE"])
 MAX_SCENE_BYTES = 16 * 2**20  # a scene file is text of a few kB: refuse anything larger than 16 MiB
 MAX_VERTICES = 100_000  # per wall polyline or fluid polygon (the front end's crossing check: about a second)
 NAME_RE = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+=-]*")  # run, region, wall, inlet, outlet and probe names
@@ -601,6 +602,7 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
         if geo.t_min is not None:  # the scene's start (or its user) sets when the steady rule may hold
             s.setdefault("run", {}).setdefault("steady", {})["t_min"] = geo.t_min
         domain = s.get("domain") or geo.domain
+        refine = list(getattr(geo, "refine", [])) or s.get("refine", [])
     else:
         fluid = []
         for i, f in enumerate(s.get("fluid", [])):
@@ -628,13 +630,16 @@ def resolve(scene: dict, source: str | os.PathLike = "<scene>") -> dict:
                    for i, o in enumerate(s.get("outlets", []))]
         probes = [{"name": p["name"], "x": p["x"]} for p in s.get("probes", [])]
         domain = s.get("domain") or _auto_domain(fluid, walls, inlets, outlets, num)
+        refine = s.get("refine", [])
+    refine = [{"name": r.get("name") or f"refine{i}", "box": [float(c) for c in r["box"]]}
+              for i, r in enumerate(refine)]
     steady = s["run"]["steady"]
     if "probe" not in steady:
         steady["probe"] = probes[0]["name"] if probes else ""
     if s["run"]["until_steady"] and steady["probe"] not in {p["name"] for p in probes}:
         raise SceneError(src, "run.steady.probe", "no probe of that name", steady["probe"])
     full = dict(s, format=FORMAT, name=name, source=_rel(src), domain=[float(c) for c in domain], fluid=fluid,
-                walls=walls, inlets=inlets, outlets=outlets, probes=probes)
+                walls=walls, inlets=inlets, outlets=outlets, probes=probes, refine=refine)
     out = _project(full, "")
     _check_name(src, "name", name)
     check_resolved(out, src, sec.name if sec is not None else None)
@@ -791,7 +796,14 @@ def check_resolved(res: dict, src: str | os.PathLike = "<scene>", section: str |
 
     def ukey(generic: str, concrete: str) -> str:  # the key a message names: the section's, if it maps it
         return user.get(generic, concrete)
-    for key, n_max in (("inlets", MAX_INLETS), ("outlets", MAX_OUTLETS)):
+    if res.get("refine") and num["boundary"] != "dynamic":
+        raise SceneError(src, "refine", "needs numerics.boundary = \"dynamic\" (the refined walls are dynamic "
+                         "boundary particles; sph/SCENE.md, Refinement)", num["boundary"])
+    for i, r in enumerate(res.get("refine", [])):
+        b = r["box"]
+        if not (b[2] > b[0] and b[3] > b[1]):
+            raise SceneError(src, f"refine[{i}].box", "must be [xmin, ymin, xmax, ymax] with max > min", b)
+    for key, n_max in (("inlets", MAX_INLETS), ("outlets", MAX_OUTLETS), ("refine", MAX_REFINE)):
         if len(res[key]) > n_max:
             raise SceneError(src, key, f"at most {n_max}", f"{len(res[key])} {key}")
     for i, p in enumerate(res["probes"]):

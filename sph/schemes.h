@@ -15,8 +15,10 @@
  *     double P_F(double q, double h)               F = (dW/dr)/r [1/m^4]: grad_i W_ij = F r_ij; finite at q = 0
  *     double P_F3(double q, double h, double iq)   F with iq = 1/q given (the loops' form, from their one 1/r)
  * VISCOSITY   visc_*.h (PairCtx k: the constants of one force evaluation, sph.h)
- *     double P_mu(k, vr, r2, ieta)                 mu_ij [m/s] (Eq. 14; also the time step's max |mu|),
- *                                                  vr = v_ij.r_ij, ieta = 1/(r2 + eta^2)
+ *     double P_mu(k, h, vr, r2, ieta)              mu_ij [m/s] (Eq. 14; also the time step's max |mu|),
+ *                                                  h the pair's smoothing length (h_ij = (h_i + h_j) / 2
+ *                                                  with refinement, refine.c), vr = v_ij.r_ij,
+ *                                                  ieta = 1/(r2 + eta^2), eta^2 = 0.01 h^2
  *     double P_Pi(k, mu, ci, cj, irs)              the term added to p_i/rho_i^2 + p_j/rho_j^2 in Eq. 10
  *                                                  [m^2/s^2]; irs = 1/(rho_i + rho_j)
  *     void P_vel(k, F, r2, ieta, irs, dvx, dvy, &lx, &ly)   a velocity term l [m/s^2 per kg/m]:
@@ -34,7 +36,7 @@
  *     double P_energy(const Sim *s)                energy the walls store beyond Tait's [J/m] (health checks)
  *     int P_params(const Sim *s, SchemeParam out[SCHEME_MAX_PARAMS])   its parameters for summary.json
  * DENSITY     density_*.h
- *     void P_pair(k, F, vr, mi, mj, rhoi, rhoj, irhoj, Vi, dy, r2, ieta, &di, &dj)
+ *     void P_pair(k, h, F, vr, mi, mj, rhoi, rhoj, irhoj, Vi, dy, r2, ieta, &di, &dj)
  *                                                  d rho_i/dt += di, d rho_j/dt += dj [kg/m^3/s] for the pair
  * INTEGRATOR  integrator.c: int P_step(Sim *s), one time step (0, or 1 + the index of the particle to blame)
  * SMOOTHING   constant only (README "Smoothing length"): no hooks

@@ -50,7 +50,7 @@ static double edge_distance(const double *v, int n, double x, double y)
 
 /* sample a polyline (and its offsets to the right, dynamic walls) at spacing ds; layer k lies at
  * off0 + k ldx to the right of the polyline */
-static void sample_wall(Sim *s, const Wall *w, double ds, int layers, double ldx, double off0)
+static void sample_wall(Sim *s, const Wall *w, double ds, int layers, double ldx, double off0, int keep)
 {
     const int nv = w->nv;
     const double *v = w->pts;
@@ -89,6 +89,7 @@ static void sample_wall(Sim *s, const Wall *w, double ds, int layers, double ldx
             for (int q = 0; q < ns + last; q++) {
                 double t = (double)q / ns;
                 double px = ox[i] + t * ex, py = oy[i] + t * ey;
+                if (keep && (keep == 1) != refine_inside(&s->sc, px, py)) continue; /* the other level's */
                 /* rho0 here; the boundary treatment sets its walls' initial state in its init hook (boundary_init) */
                 particles_add(s, px, py, 0.0, 0.0, s->sc.rho0, KIND_BOUNDARY, -1);
             }
@@ -103,6 +104,10 @@ int sim_setup(Sim *s, char *err, int errlen)
     const double dx = sc->dx;
     s->h = sc->h_over_dx * dx;
     s->mass = sc->rho0 * dx * dx;
+    s->varh = sc->nrefine > 0; /* refine.c: the fine level, spacing dx / 2, inside the boxes */
+    s->h_min = s->varh ? 0.5 * s->h : s->h;
+    s->dx_fine = s->varh ? 0.5 * dx : dx;
+    s->mass_fine = s->varh ? 0.25 * s->mass : s->mass;
     s->gnorm = hypot(sc->g[0], sc->g[1]);
     /* deepest fluid column: free_surface minus the lowest fluid point */
     s->Hmax = 0.0;
@@ -174,6 +179,18 @@ int sim_setup(Sim *s, char *err, int errlen)
         for (int j = 0; j < ny; j++)
             for (int i = 0; i < nx; i++) {
                 double x = x0 + (i + 0.5) * dx, y = y0 + (j + 0.5) * dx;
+                if (s->varh && refine_inside(sc, x, y)) { /* the fine lattice: four points per coarse one */
+                    const double d = s->dx_fine;
+                    for (int q = 0; q < 4; q++) {
+                        const double xf = x + ((q & 1) ? 0.5 : -0.5) * d, yf = y + ((q & 2) ? 0.5 : -0.5) * d;
+                        if (!inside_polygon(r->poly, r->nv, xf, yf)) continue;
+                        if (edge_distance(r->poly, r->nv, xf, yf) < 0.5 * d - 1e-9) continue;
+                        particles_add(s, xf, yf, r->vel[0], r->vel[1],
+                                      hydrostatic_density(s, r->free_surface - yf), KIND_FLUID, -1);
+                        added++;
+                    }
+                    continue;
+                }
                 if (!inside_polygon(r->poly, r->nv, x, y)) continue;
                 if (edge_distance(r->poly, r->nv, x, y) < 0.5 * dx - 1e-9) continue;
                 particles_add(s, x, y, r->vel[0], r->vel[1], hydrostatic_density(s, r->free_surface - y),
@@ -189,10 +206,21 @@ int sim_setup(Sim *s, char *err, int errlen)
     /* walls, where the boundary treatment puts them */
     WallLayout wl;
     boundary_layout(sc->boundary, s->h, dx, &wl);
-    for (int w = 0; w < sc->nwalls; w++) sample_wall(s, &sc->walls[w], wl.ds, wl.layers, wl.ldx, wl.off0);
+    for (int w = 0; w < sc->nwalls; w++)
+        sample_wall(s, &sc->walls[w], wl.ds, wl.layers, wl.ldx, wl.off0, s->varh ? 2 : 0);
+    if (s->varh) { /* refine.c: inside the boxes at the fine spacing, as deep as the coarse support (a coarse
+                    * particle beside a box sees a wall as deep as its own kernel) */
+        boundary_layout(sc->boundary, s->h, s->dx_fine, &wl);
+        for (int w = 0; w < sc->nwalls; w++) sample_wall(s, &sc->walls[w], wl.ds, wl.layers, wl.ldx, wl.off0, 1);
+    }
     /* inlet buffers: nlayers behind the segment at spacing dx, moving at q/|p1-p0| along the normal */
     for (int k = 0; k < sc->ninlets; k++) {
         Inlet *in = &sc->inlets[k];
+        if (s->varh && (refine_inside(sc, in->p0[0], in->p0[1]) || refine_inside(sc, in->p1[0], in->p1[1]))) {
+            snprintf(err, (size_t)errlen, "scene.json: inlets[%d]: lies in a refinement box; an inlet feeds the "
+                     "coarse level (refine.c): end the boxes before it (got \"%s\")", k, in->name);
+            return 2;
+        }
         double ex = in->p1[0] - in->p0[0], ey = in->p1[1] - in->p0[1], L = hypot(ex, ey);
         int ns = sph_icount(floor(L / dx + 0.5));
         if (ns < 1) ns = 1;

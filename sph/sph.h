@@ -16,6 +16,7 @@ enum { KIND_FLUID = 0, KIND_BOUNDARY = 1, KIND_BUFFER = 2, KIND_REMOVED = 3 };
 #define SPH_MAX_PROBES 16
 #define SPH_MAX_INLETS 127              /* Particles.inlet is an int8_t */
 #define SPH_MAX_OUTLETS 1000
+#define SPH_MAX_REFINE 64               /* refinement boxes (refine.c) */
 #define SPH_MAX_COORD 1e6               /* [m] bound of every coordinate in scene.json */
 #define SPH_MAX_SCENE_BYTES (16 << 20)  /* scene.json size limit: cJSON needs ~10 x the text in memory */
 #define SPH_MAX_PATH 4096               /* longest scene.json path (and `source`) the core accepts, bytes */
@@ -58,6 +59,13 @@ typedef struct {
     double x; /* station [m] */
 } Probe;
 
+/* A refinement box (refine.c): inside it the particles are of the fine level, spacing dx / 2, a quarter of the
+ * mass and half the smoothing length. */
+typedef struct {
+    char name[SPH_MAX_NAME];
+    double box[4]; /* xmin, ymin, xmax, ymax [m] */
+} Refine;
+
 typedef struct {
     /* physics */
     double rho0;       /* reference density [kg/m^3] */
@@ -97,6 +105,7 @@ typedef struct {
     Inlet *inlets; int ninlets;
     Outlet *outlets; int noutlets;
     Probe probes[SPH_MAX_PROBES]; int nprobes;
+    Refine *refine; int nrefine;
 } Scene;
 
 /* Particle arrays (structure of arrays). Capacity cap >= n. */
@@ -107,6 +116,7 @@ typedef struct {
     double *ax, *ay, *drho;            /* derivatives [m/s^2], [kg/m^3/s] */
     double *p, *pr2, *c;               /* pressure [Pa], p/rho^2 [m^5/(kg s^2)], sound speed [m/s] */
     double *msph;                      /* mass as an SPH neighbour [kg/m] (0 for repulsive walls) */
+    double *hs;                        /* smoothing length [m] (refine.c: two levels; else all s->h) */
     double *rep;                       /* 1 if the particle is a repulsive wall particle, else 0 */
     double *mumax;                     /* max |mu_ij| over the neighbours [m/s] (time step) */
     double *irho;                      /* 1/rho [m^3/kg] */
@@ -156,8 +166,12 @@ typedef struct {
     Scene sc;
     Particles P, S;    /* particles and the sort scratch (swapped) */
     CellList cl;
-    double h;          /* smoothing length [m] */
-    double mass;       /* particle mass rho0 dx^2 [kg/m] */
+    double h;          /* smoothing length [m] (with refinement boxes: the coarse level's, the largest) */
+    double mass;       /* particle mass rho0 dx^2 [kg/m] (the coarse level's) */
+    int varh;          /* 1: refinement boxes, two levels of particles (refine.c) */
+    double h_min;      /* the smallest smoothing length [m]: h, or h / 2 with refinement */
+    double dx_fine, mass_fine; /* the fine level: spacing dx / 2 [m], mass rho0 dx^2 / 4 [kg/m] */
+    long n_split;      /* coarse fluid particles split into four fine ones (refine.c) */
     double c0;         /* speed of sound [m/s] */
     char c0_rule[160];
     double B;          /* Tait coefficient c0^2 rho0 / gamma [Pa] (Eq. 8) */
@@ -258,7 +272,8 @@ double sph_inv_sqrt(double x); /* the pair loop's 1/sqrt (tests) */
  * combination has none (tests call them on their own) */
 typedef struct PairCtx PairCtx;
 typedef void (*ForceFn)(Sim *, const PairCtx *);
-ForceFn forces_loop_fn(KernelKind kern, ViscKind visc, BoundaryKind bnd, DensityKind dens, int symmetric);
+ForceFn forces_loop_fn(KernelKind kern, ViscKind visc, BoundaryKind bnd, DensityKind dens, int symmetric,
+                       int varh); /* varh = 1: the refined loops (h_ij = (h_i + h_j) / 2 per pair) */
 
 /* The constants and arrays of one force evaluation (forces.c make_ctx), as the pair hooks see them. */
 struct PairCtx {
@@ -266,9 +281,11 @@ struct PairCtx {
     double alpha, beta;         /* Eq. 13 [-] */
     double nu4;                 /* 4 nu, Lo & Shao (2002) [m^2/s] */
     double dcoef, gc2;          /* delta-SPH 2 delta h c0 [m^2/s], rho0 |g| / c0^2 [kg/m^4] */
+    double dcoef1;              /* 2 delta c0 [m/s]: dcoef per metre of h (the refined loops, h_ij per pair) */
     double D, r02;              /* Monaghan (1994) [m^2/s^2], r0^2 [m^2] */
     double inv;                 /* 1 / cell side [1/m] */
     const double *X, *Y, *VX, *VY, *RHO, *PR2, *C, *MS, *REP, *IRHO, *CELLD;
+    const double *H;            /* per-particle smoothing lengths [m] (the refined loops) */
     const int *cell;
     const CellList *cl;
     int pad; /* a padding particle (index n, particles_pad): pads the symmetric loop's pair lists */
@@ -283,6 +300,8 @@ double sim_timestep(Sim *s);
 void walls_index(Sim *s);
 int walls_check(Sim *s); /* 0, or 1 + the index of the first fluid particle that crossed a wall (s->fail set) */
 void walls_free(Sim *s);
+/* 1: the path (x0, y0) -> (x1, y1), shorter than a cell, crosses a wall segment (or starts outside the cells) */
+int walls_path_crosses(const Sim *s, double x0, double y0, double x1, double y1);
 
 /* contact.c: the short-range contact force of the wall polylines (boundary_contact.h) */
 void contact_forces(Sim *s);        /* adds it to the fluid accelerations */
@@ -291,6 +310,10 @@ double contact_energy(const Sim *s); /* its potential energy, sum m U(d) [J/m] *
 /* openbc.c */
 void openbc_apply(Sim *s); /* inlet conversion/creation, outlet and domain removal */
 void openbc_follow_level(Sim *s, Inlet *in); /* follow_level: the rows below in->level feed, at q / (rows dx) */
+
+/* refine.c: two levels of particles (Feldman & Bonet 2007; Vacondio et al. 2013, splitting only) */
+int refine_inside(const Scene *sc, double x, double y); /* 1: (x, y) lies in a refinement box */
+int refine_split(Sim *s); /* split the coarse fluid particles inside a box into four; returns how many split */
 
 /* probe.c */
 double probe_surface(const Sim *s, double x);

@@ -7,12 +7,13 @@
 
 #include <math.h>
 
-/* mu_ij [m/s] (Eq. 14) for an approaching pair inside the support, else 0; vr = v_ij . r_ij [m^2/s],
- * r2 = |r_ij|^2 [m^2], ieta = 1 / (r2 + eta^2) [1/m^2] */
-static inline double artificial_mu(const PairCtx *k, double vr, double r2, double ieta)
+/* mu_ij [m/s] (Eq. 14) for an approaching pair inside the support, else 0; h = the pair's smoothing length
+ * [m], vr = v_ij . r_ij [m^2/s], r2 = |r_ij|^2 [m^2], ieta = 1 / (r2 + eta^2) [1/m^2] */
+static inline double artificial_mu(const PairCtx *k, double h, double vr, double r2, double ieta)
 {
-    const double mur = k->h * vr * ieta;
-    return (r2 < k->h2x4) & (vr < 0.0) ? mur : 0.0;
+    (void)k;
+    const double mur = h * vr * ieta;
+    return (r2 < 4.0 * h * h) & (vr < 0.0) ? mur : 0.0;
 }
 
 /* Pi_ij [m^2/s^2] (Eq. 13) with c_ij = (c_i + c_j)/2 and 1/rho_ij = 2 irs, irs = 1 / (rho_i + rho_j) */

@@ -8,9 +8,9 @@
 
 #include <math.h>
 
-static inline double laminar_mu(const PairCtx *k, double vr, double r2, double ieta)
+static inline double laminar_mu(const PairCtx *k, double h, double vr, double r2, double ieta)
 {
-    return artificial_mu(k, vr, r2, ieta); /* Eq. 14 */
+    return artificial_mu(k, h, vr, r2, ieta); /* Eq. 14 */
 }
 
 static inline double laminar_Pi(const PairCtx *k, double mu, double ci, double cj, double irs)

@@ -91,6 +91,15 @@ static int crosses(double p0x, double p0y, double p1x, double p1y, const double 
     return t > 0.0 && t <= 1.0 && u >= 0.0 && u <= 1.0;
 }
 
+int walls_path_crosses(const Sim *s, double x0, double y0, double x1, double y1)
+{
+    const int cc = cells_index(&s->cl, x0, y0); /* the segments near the start point (they list 3 x 3 cells) */
+    if (cc < 0) return 1;
+    for (int k = s->segstart[cc]; k < s->segstart[cc + 1]; k++)
+        if (crosses(x0, y0, x1, y1, s->seg + 4 * s->seglist[k])) return 1;
+    return 0;
+}
+
 /* x0, y0: positions at the start of the step. Returns 0, or 1 + the index of the first (lowest index)
  * fluid particle whose path crossed a wall; s->fail then names the particle, the wall and the path. */
 int walls_check(Sim *s)

@@ -64,6 +64,7 @@ class Built:
     c0_vmax: float = 0.0   # [m/s] expected max |v| for the automatic rule
     info: dict[str, Any] = field(default_factory=dict)  # Q, q, z, level, parameters: for the CLI
     t_min: float | None = None  # [s] the steady rule's t_min this scene needs (None: the scene's run.steady.t_min)
+    refine: list[dict] = field(default_factory=list)  # refinement boxes (scene.json's refine[])
 
 
 def read_geo(path: str | os.PathLike, overrides: dict[str, float] | None = None,
@@ -340,7 +341,25 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         info["mapped"] = mapped
     if w["steady_after"] >= 0.0:  # the user's t_min instead of the start's own
         t_min = w["steady_after"]
-    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min)
+    refine = []
+    if w["refine"] > 0.0:
+        # the fine level where the head is decided and the jet falls: the crest zone, R heads upstream of the
+        # face over the whole depth (water that sinks beside the plate stays in it: fine particles are never
+        # merged back), and everything downstream of the face; the reservoir upstream and the gauge stay
+        # coarse (sph/WEIR.md, Refinement)
+        reach = w["refine"] * weir_equation_head(q, prm["P"], g)  # [m]
+        x0, y0 = x_face - reach, y_floor - m
+        if not x0 > x_gauge + 2.0 * h:
+            raise SceneError(scene_file, "weir.refine", f"the refined crest zone ({reach:g} m upstream of the face) "
+                             f"must end downstream of the gauge (x = {x_gauge:g} m) by 2 h", w["refine"])
+        # the crest box reaches m past the face, over the plate's wall layers at the crest; the jet box starts
+        # there, so that the plate's layers below the crest box are of the reservoir's level (the water beside
+        # a wall and the wall are of one level: a pair of two levels does not sum to zero in still water)
+        refine = [{"name": "crest", "box": [x0, y0, x_face + m, y_top + m]},
+                  {"name": "jet", "box": [x_face + m, domain[1], domain[2], domain[3]]}]
+        info["refine"] = {"R": w["refine"], "reach": reach, "dx_fine": 0.5 * dx}
+    return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min,
+                 refine=refine)
 
 
 def _mapped_start(run: str, scene: dict, scene_file, dx: float, q: float, origin: tuple[float, float],

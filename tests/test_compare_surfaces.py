@@ -162,3 +162,100 @@ def test_sph_surface_volumes_follow_the_density():
     p = _particles(xy, np.zeros(len(xy)), np.full(len(xy), 1000.0 / 0.99 ** 2))
     s, _ = sph_surface(p, 0.0, dx, 1.3, (-0.5, -0.4, 0.5, 0.2))
     assert s.column(0.05, 2 * dx)[0] == pytest.approx(0.0, abs=0.03 * dx)
+
+
+def test_indicator_with_a_per_particle_h_equal_to_a_constant_is_the_scalar_one():
+    """h as an array of one value per particle gives the scalar h's field bit for bit (a jittered lattice)."""
+    dx = 0.02
+    xy = _lattice(dx, 0.0, -0.3, 0.3, 0.2)
+    xy = xy + np.random.default_rng(2).uniform(-0.2 * dx, 0.2 * dx, xy.shape)
+    vol = np.full(len(xy), dx * dx)
+    bounds = (-0.25, -0.25, 0.25, 0.1)
+    scalar = particle_indicator(xy, vol, 1.3 * dx, dx / 2, bounds).point_data["indicator"]
+    per = particle_indicator(xy, vol, np.full(len(xy), 1.3 * dx), dx / 2, bounds).point_data["indicator"]
+    assert np.array_equal(scalar, per)
+
+
+def _two_level_block(d, rho0=1000.0, x0=-0.4, x1=0.4, depth=0.3):
+    """A block of water under y = 0: a lattice of spacing d for x < 0, d/2 for x > 0 (rows at -(k + 1/2) s, so
+    the lattice's own top is y = 0 on both halves); positions [m], masses rho0 s^2 [kg/m], h = 1.3 s [m]."""
+    parts = [_lattice(s, 0.0, a, b, depth) for s, a, b in ((d, x0, 0.0), (d / 2, 0.0, x1))]
+    s = np.concatenate([np.full(len(p), sp) for p, sp in zip(parts, (d, d / 2))])
+    return np.concatenate(parts), rho0 * s * s, 1.3 * s
+
+
+def _top(s, x, d):
+    return np.array([s.column(float(xk), 2 * d)[0] for xk in x])
+
+
+def test_indicator_of_two_resolutions_is_one_inside_and_finds_the_top_on_both():
+    """Spacing d left of x = 0, d/2 right of it (a quarter of the mass, half the h): c is 1 to 0.05 deep inside
+    either half, and the 0.5 iso-line lies within d/2 of the block's top on both, across the change of level
+    too (where c, a sum of kernels of two widths, departs from 1 by up to 0.17 in the bulk)."""
+    d, rho0 = 0.02, 1000.0
+    xy, mass, h = _two_level_block(d, rho0)
+    grid = particle_indicator(xy, mass / rho0, h, d / 4, (-0.45, -0.35, 0.45, 0.1))
+    c = grid.point_data["indicator"]
+    X, Y = np.asarray(grid.points)[:, 0], np.asarray(grid.points)[:, 1]
+    deep = (Y < -0.1) & (Y > -0.2)
+    for half in ((X > -0.3) & (X < -0.1), (X > 0.1) & (X < 0.3)):
+        assert np.abs(c[deep & half] - 1).max() < 0.05
+    s = surface_from_contour(grid.contour([0.5], scalars="indicator"), 0.0)
+    for x in (np.linspace(-0.35, -0.01, 35), np.linspace(0.01, 0.35, 35)):
+        assert np.abs(_top(s, x, d)).max() < d / 2
+
+
+def _with_levels(poly, h, mass):
+    poly.point_data["h"] = np.asarray(h, dtype=np.float32)
+    poly.point_data["mass"] = np.asarray(mass, dtype=np.float32)
+    return poly
+
+
+def test_sph_surface_without_the_new_arrays_is_todays_and_with_them_takes_each_particles_own(tmp_path):
+    """No 'h' / 'mass' point data: the scalar indicator at h = 1.3 dx, V = rho0 dx^2 / rho, grid dx/2, bounds
+    the fluid's box + 3h. With them (Float32 as the core writes them, read back from a .vtp): one level gives
+    the same surface; two levels take each fluid particle's V = m / rho and h, the grid half the smallest
+    spacing, the bounds 3 max(h) around the fluid, and the top on both halves; wall particles' stay out."""
+    import pyvista as pv
+    from compare.surfaces import sph_surface
+    dx, rho0 = 0.02, 1000.0
+    xy = _lattice(dx, 0.0, -0.3, 0.3, 0.2)
+    rho = np.random.default_rng(3).uniform(990.0, 1010.0, len(xy))
+    old = _particles(xy, np.zeros(len(xy)), rho)
+    s0, g0 = sph_surface(old, 0.0, dx)
+    lo, hi = xy.min(axis=0) - 3 * 1.3 * dx, xy.max(axis=0) + 3 * 1.3 * dx
+    ref = particle_indicator(xy, rho0 * dx * dx / rho, 1.3 * dx, dx / 2, (lo[0], lo[1], hi[0], hi[1]))
+    assert np.array_equal(g0.point_data["indicator"], ref.point_data["indicator"])
+    assert g0.spacing[0] == dx / 2
+
+    one = _with_levels(_particles(xy, np.zeros(len(xy)), rho), np.full(len(xy), 1.3 * dx),
+                       np.full(len(xy), rho0 * dx * dx))
+    one.save(tmp_path / "one.vtp", binary=True)
+    one = pv.read(tmp_path / "one.vtp")
+    assert one.point_data["h"].dtype == np.float32
+    s1, g1 = sph_surface(one, 0.0, dx)
+    assert g1.spacing[0] == pytest.approx(dx / 2, rel=1e-6) and g1.origin == pytest.approx(g0.origin, abs=1e-6)
+    x = np.linspace(-0.2, 0.2, 21)
+    assert _top(s1, x, dx) == pytest.approx(_top(s0, x, dx), abs=1e-6)
+
+    d = dx
+    fxy, mass, h = _two_level_block(d, rho0)
+    wall = np.column_stack([np.linspace(-0.4, 0.4, 81), np.full(81, 0.25 * d)])  # on the top, tiny h, no mass
+    two = _with_levels(_particles(np.concatenate([fxy, wall]), [0] * len(fxy) + [1] * len(wall)),
+                       np.concatenate([h, np.full(len(wall), 1e-4)]), np.concatenate([mass, np.zeros(len(wall))]))
+    two.save(tmp_path / "two.vtp", binary=True)
+    two = pv.read(tmp_path / "two.vtp")
+    s2, g2 = sph_surface(two, 0.0, d)
+    assert g2.spacing[0] == pytest.approx(d / 4, rel=1e-6)
+    lo = fxy.min(axis=0) - 3 * 1.3 * d  # the grid covers the fluid's box + 3 max(h), to a grid step
+    hi = fxy.max(axis=0) + 3 * 1.3 * d
+    assert g2.origin[:2] == pytest.approx(lo, abs=1e-6)
+    assert np.all(np.asarray(g2.bounds)[[1, 3]] - hi >= -1e-6) and np.all(np.asarray(g2.bounds)[[1, 3]] - hi < d / 4)
+    for x in (np.linspace(-0.35, -0.01, 18), np.linspace(0.01, 0.35, 18)):
+        assert np.abs(_top(s2, x, d)).max() < d / 2
+    two.point_data["density"] = np.full(two.n_points, 2 * rho0)  # V = m / rho: half the volume, c = 1/2
+    _, g3 = sph_surface(two, 0.0, d, bounds=(-0.3, -0.2, -0.1, -0.1))
+    assert g3.point_data["indicator"] == pytest.approx(0.5, abs=0.01)
+    two.point_data["h"] = np.where(np.arange(two.n_points) == 0, 0.0, two.point_data["h"]).astype(np.float32)
+    with pytest.raises(ValueError, match="'h'"):
+        sph_surface(two, 0.0, d)

@@ -159,3 +159,53 @@ def test_the_waters_distance_from_the_upstream_face_reads_the_lattice_and_a_gap(
     cells = [c.strip() for c in row.strip("|").split("|")]
     for c in cells[4:6]:
         assert abs(float(c.split(" (")[0])) < dx / h
+
+
+def test_the_push_and_the_face_distance_take_each_particles_own_mass_and_spacing():
+    """repulsive_push with one mass per fluid particle sums m_i |f_i| (one mass for all: the scalar's); face_gap
+    with per-particle spacings reads each row's nearest particle in its own spacing: a column at d/4 of particles
+    of spacing d/2 (a refinement box at the face) reads 0.5, as the coarse lattice at d/2."""
+    from compare.nappe_state import FACE_ROWS, face_gap, repulsive_push
+    D, r0, r = 20.0, 0.01, 0.008
+    wall = np.array([[0.0, 0.0], [0.0, r0]])
+    fluid = np.array([[r, 0.0], [0.0, r0 + r]])
+    f = D * ((r0 / r) ** 12 - (r0 / r) ** 4) / r  # each fluid particle feels one wall particle
+    assert repulsive_push(fluid, wall, D, r0, np.array([0.4, 0.1])) == pytest.approx(0.5 * f / (2 * r0), rel=1e-12)
+    assert repulsive_push(fluid, wall, D, r0, np.array([0.4, 0.4])) == pytest.approx(
+        repulsive_push(fluid, wall, D, r0, 0.4), rel=1e-14)
+    h, d = 0.5, 0.02
+    y = np.arange(FACE_ROWS[0] * h, FACE_ROWS[1] * h, d / 2) + d / 4
+    x = np.concatenate([np.full(len(y), -d / 4), np.full(len(y), -3 * d / 4)])
+    y = np.concatenate([y, y])
+    assert face_gap(x, y, h, d, np.full(len(x), d / 2)) == pytest.approx(0.5)
+    assert face_gap(x, y, h, d) == pytest.approx(0.25)  # in units of dx, as a snapshot without 'h' reads it
+
+
+def test_a_refined_snapshot_reads_the_face_distance_in_its_own_spacing(tmp_path):
+    """The synthetic run with the core's per-particle 'h' and 'mass' (Float32): one level reads as without them;
+    the water at the face split into a lattice of spacing dx/2 (a refinement box, four particles of a quarter
+    of the mass per coarse one) reads 0.5 of its own spacing, the surfaces unmoved (to dx/20: the grid is then
+    half the fine spacing, dx/4)."""
+    h, dx = 0.5, 0.02
+    base = nappe_state(analyse(read_run(write_sph_run(tmp_path / "A2-dx0.02-trim", h=h, dx=dx, Q=0.156, P=2.0)),
+                               max_frames=1))
+    run = write_sph_run(tmp_path / "A2-dx0.02-trim-refined", h=h, dx=dx, Q=0.156, P=2.0)
+    for f in sorted((run / "snapshots").glob("*.vtp")):
+        m = pv.read(f)
+        pts, kind = np.asarray(m.points), np.asarray(m.point_data["kind"])
+        box = (kind == 0) & (pts[:, 0] > -0.1) & (pts[:, 0] < 0.0) & (pts[:, 1] > -0.3) & (pts[:, 1] < 0.0)
+        four = np.array([[-1, -1], [-1, 1], [1, -1], [1, 1]]) * dx / 4
+        fine = (pts[box, None, :2] + four[None]).reshape(-1, 2)
+        xy = np.concatenate([pts[~box, :2], fine])
+        out = pv.PolyData(np.column_stack([xy, np.zeros(len(xy))]))
+        for k in m.point_data:
+            a = np.asarray(m.point_data[k])
+            out.point_data[k] = np.concatenate([a[~box], np.repeat(a[box], 4, axis=0)])
+        s = np.concatenate([np.full(int((~box).sum()), dx), np.full(len(fine), dx / 2)])
+        out.point_data["h"] = (1.3 * s).astype(np.float32)
+        out.point_data["mass"] = (1000.0 * s * s).astype(np.float32)
+        out.save(f, binary=True)
+    s = nappe_state(analyse(read_run(run), max_frames=1))
+    assert base.face_gap == pytest.approx(0.5) and s.face_gap == pytest.approx(0.5, abs=1e-6)
+    for k in s.thickness:
+        assert s.thickness[k] == pytest.approx(base.thickness[k], abs=0.05 * dx / h)  # the grid now dx/4

@@ -109,7 +109,7 @@ def test_defaults_fill_every_contract_key(tmp_path):
     r = S.resolve(S.load(f), f)
     assert r["format"] == S.FORMAT and r["name"] == "box"
     assert set(r) == {"format", "name", "source", "physics", "numerics", "checks", "run", "domain", "fluid",
-                      "walls", "inlets", "outlets", "probes"}
+                      "walls", "inlets", "outlets", "probes", "refine"}
     assert r["checks"] == {"energy_gain": 0.01, "mach": 1.0, "density_error": 0.2}  # SCENE.md "Health checks"
     assert r["physics"] == {"rho0": 1000.0, "gravity": [0.0, -9.81], "gamma": 7.0, "c0": 0.0, "c0_vmax": 0.0,
                             "nu": 1e-6}
@@ -207,14 +207,14 @@ box = [0.9, 0.0, 1.0, 0.1]
 @pytest.fixture(scope="module")
 def resolved(tmp_path_factory) -> dict:
     """a resolved scene.json with one item in every array (the coarse weir: fluid, walls, an inlet, an
-    outlet, a probe), and the core built"""
+    outlet, a probe, refinement boxes), and the core built"""
     subprocess.run(["make", "-s", "-C", str(REPO), "build/sph"], check=True, capture_output=True)
     out = tmp_path_factory.mktemp("weir") / "scene.json"
     r = _cli("resolve", str(REPO / "sph" / "scenes" / "weir.toml"), "-o", str(out), "--set", "numerics.dx=0.08",
-             "--set", "run.t_end=0.05")
+             "--set", "run.t_end=0.05", "--set", "weir.refine=1.0")
     assert r.returncode == 0, r.stderr
     sc = json.loads(out.read_text())
-    assert all(sc[k] for k in ("fluid", "walls", "inlets", "outlets", "probes"))
+    assert all(sc[k] for k in ("fluid", "walls", "inlets", "outlets", "probes", "refine"))
     return sc
 
 
@@ -311,7 +311,9 @@ def test_every_ranged_key_has_a_row():
 def test_core_and_front_end_refuse_the_same_values(resolved, tmp_path, k):
     """a value just outside the row's range: the core refuses it naming scene.json and the key, and the front
     end refuses it naming the scene file and the key (before the core runs)"""
-    toml = _write(tmp_path, OPEN)
+    # OPEN with a refinement box, which needs dynamic walls (the improved preset)
+    toml = _write(tmp_path, OPEN.replace("dx = 0.05", 'dx = 0.05\npreset = "improved"')
+                  + "[[refine]]\nbox = [0.5, 0.0, 1.0, 1.0]\n")
     good = S.load(toml)  # the validated scene file (defaults filled in)
     for j, v in enumerate(_outside(k)):
         sc = json.loads(json.dumps(resolved))

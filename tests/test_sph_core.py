@@ -60,7 +60,7 @@ def scene(
         "domain": domain,
         "fluid": [{"name": "water", "polygon": fluid, "velocity": [0.0, 0.0], "free_surface": free_surface}],
         "walls": [{"name": f"wall{i}", "polyline": w} for i, w in enumerate(walls)],
-        "inlets": [dict({"follow_level": False}, **i) for i in inlets], "outlets": list(outlets),
+        "inlets": [dict({"follow_level": False}, **i) for i in inlets], "outlets": list(outlets), "refine": [],
         "probes": [{"name": n, "x": x} for n, x in probes],
     }
 

@@ -62,7 +62,7 @@ def scene(fluid, free_surface, walls, domain, dx, t_end, probes=(), physics=None
             "domain": domain,
             "fluid": [{"name": "water", "polygon": fluid, "velocity": list(velocity), "free_surface": free_surface}],
             "walls": [{"name": f"wall{i}", "polyline": w} for i, w in enumerate(walls)],
-            "inlets": [], "outlets": [], "probes": [{"name": n, "x": x} for n, x in probes]}
+            "inlets": [], "outlets": [], "refine": [], "probes": [{"name": n, "x": x} for n, x in probes]}
 
 
 def tank(dx=0.05, t_end=2.0, **kw) -> dict:

@@ -239,3 +239,55 @@ def test_the_mach_lever_sets_the_speed_of_sound_from_the_fall_speed():
             _resolve('weir.case="A2"', f"weir.mach={bad}")
     assert run_name("A2", 0.02, "trim", mach=0.2) == "A2-dx0.02-trim-mach0.2"
     assert run_name("A2", 0.02, "trim", mach=0.1) == "A2-dx0.02-trim"
+
+
+def test_refinement_boxes_cover_the_crest_zone_and_the_jet_and_fail_loudly_when_they_cannot():
+    """weir.refine = R: a crest box from R h (the weir equations' head) upstream of the plate's face over the
+    whole depth, and a jet box over everything downstream of the face; the gauge and the inlet stay coarse, and
+    a reach that would take them in, or walls that are not dynamic, fail at input."""
+    from sph.__main__ import run_name
+    from weirlab.reference import weir_equation_head
+    base = _resolve('weir.case="A2"', 'numerics.preset="improved"')
+    assert base["refine"] == []
+    r = _resolve('weir.case="A2"', 'numerics.preset="improved"', "weir.refine=1.5")
+    crest, jet = r["refine"]
+    P = -min(p[1] for p in r["fluid"][0]["polygon"])  # the trimmed domain's weir height (its floor at -P)
+    reach = 1.5 * weir_equation_head(0.156, P)
+    assert crest["box"][0] == pytest.approx(-reach) and crest["box"][1] < -P  # the whole depth
+    m = 4 * 1.3 * r["numerics"]["dx"]  # past the plate's wall layers
+    assert crest["box"][2] == pytest.approx(m) and jet["box"][0] == pytest.approx(m)
+    assert jet["box"][2:] == r["domain"][2:]
+    gauge = r["probes"][0]["x"]
+    assert crest["box"][0] > gauge
+    assert not any(x0 <= r["inlets"][0]["p0"][0] <= x1 for x0, _, x1, _ in (b["box"] for b in r["refine"]))
+    with pytest.raises(S.SceneError, match="weir.refine"):  # 2.6 h = 1.46 m: the gauge at 1.5 m, less 2 h
+        _resolve('weir.case="A2"', 'numerics.preset="improved"', "weir.refine=2.6")
+    with pytest.raises(S.SceneError, match="refine"):  # the paper's repulsive walls have no fine level
+        _resolve('weir.case="A2"', 'numerics.preset="paper"', "weir.refine=1.0")
+    with pytest.raises(S.SceneError, match="weir.refine"):
+        _resolve('weir.case="A2"', "weir.refine=-1")
+    assert run_name("A2", 0.04, "trim", refine=1.5) == "A2-dx0.04-trim-refine1.5"
+
+
+def test_a_refined_weir_splits_the_water_that_enters_and_keeps_count(tmp_path):
+    """a short refined weir run (dx = 0.08 m, fine 0.04 m): coarse water entering the crest box is split, none
+    is lost or crosses a wall, the particle count closes with the splits, and the snapshots carry h and mass."""
+    _core_or_skip()
+    import pyvista as pv
+    out = tmp_path / "run"
+    p = subprocess.run([sys.executable, "-m", "sph", "weir", "--case", "A2", "--dx", "0.08", "--refine", "1.0",
+                        "--t-end", "1.0", "--fixed", "-o", str(out), "--threads", "1", "--quiet"],
+                       cwd=REPO, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    s = json.loads((out / "summary.json").read_text())
+    pc = s["particles"]
+    print(pc)
+    assert pc["split"] > 0 and pc["lost"] == 0 and pc["crossed_wall"] == 0
+    assert pc["fluid_final"] == pc["fluid_initial"] + pc["injected"] + 3 * pc["split"] - pc["removed"] - pc["lost"]
+    assert s["numerics"]["dx_fine"] == 0.04 and len(s["numerics"]["refine"]) == 2
+    last = sorted((out / "snapshots").glob("particles_*.vtp"))[-1]
+    m = pv.read(last)
+    h, mass, kind = (np.asarray(m.point_data[k]) for k in ("h", "mass", "kind"))
+    fine = (kind == 0) & (h < s["numerics"]["h"])
+    assert fine.any() and np.allclose(mass[fine], s["numerics"]["mass_fine"])
+    assert np.allclose(h[fine], 0.5 * s["numerics"]["h"], rtol=1e-6)

@@ -220,7 +220,7 @@ int main(void)
                     const ViscKind vv = (ViscKind)VISC_NAMES[v].value;
                     const BoundaryKind bb = (BoundaryKind)BOUNDARY_NAMES[b].value;
                     const DensityKind dd = (DensityKind)DENSITY_NAMES[d].value;
-                    CHECK(forces_loop_fn(kk, vv, bb, dd, 1) && forces_loop_fn(kk, vv, bb, dd, 0),
+                    CHECK(forces_loop_fn(kk, vv, bb, dd, 1, 0) && forces_loop_fn(kk, vv, bb, dd, 0, 0) && forces_loop_fn(kk, vv, bb, dd, 1, 1) && forces_loop_fn(kk, vv, bb, dd, 0, 1),
                           "no pair loop instantiated for a combination of the list");
                     loop_vs_brute(kk, vv, bb, dd, 1);
                     loop_vs_brute(kk, vv, bb, dd, 0);

@@ -1,0 +1,237 @@
+/* test_refine.c: two levels of particles (refine.c). The set-up lays four fine particles for each coarse
+ * lattice point inside a box and keeps the mass; the refined pair loops (h_ij per pair) give the same
+ * derivatives from both loops and conserve momentum in a closed, force-free system; a split keeps mass and
+ * momentum exactly and lands the daughters on the fine lattice; a still tank with a box stays at rest. */
+#include <omp.h>
+
+#include "testutil.h"
+
+/* a square tank of side L and spacing dx, the right half (x > L/2) refined */
+static void two_levels(Scene *sc, double L, double dx, double g, double c0)
+{
+    t_scene(sc, L, dx, g, c0);
+    sc->boundary = BOUNDARY_DYNAMIC, sc->kernel = KERNEL_WENDLAND_C2, sc->visc = VISC_LAMINAR;
+    sc->density = DENSITY_DELTA, sc->integrator = INTEGRATOR_SYMPLECTIC, sc->nu = 1e-6;
+    sc->nrefine = 1;
+    sc->refine = calloc(1, sizeof(Refine));
+    snprintf(sc->refine[0].name, sizeof sc->refine[0].name, "right");
+    const double b[4] = {0.5 * L, -L, 2.0 * L, 2.0 * L};
+    memcpy(sc->refine[0].box, b, sizeof b);
+}
+
+static void tank_walls(Scene *sc, double L)
+{
+    sc->nwalls = 1;
+    sc->walls = calloc(1, sizeof(Wall));
+    sc->walls[0].nv = 4;
+    sc->walls[0].pts = malloc(8 * sizeof(double));
+    const double w[8] = {0, 2 * L, 0, 0, L, 0, L, 2 * L}; /* fluid on the left of the polyline: inside */
+    memcpy(sc->walls[0].pts, w, sizeof w);
+}
+
+static void lattice_and_mass(void)
+{
+    Scene sc;
+    Sim s;
+    const double L = 0.4, dx = 0.02;
+    two_levels(&sc, L, dx, 0.0, 20.0);
+    CHECK(t_sim(&s, &sc) == 0, "setup");
+    const Particles *P = &s.P;
+    int nc = 0, nf = 0, bad = 0;
+    double mass = 0.0;
+    for (int i = 0; i < P->n; i++) {
+        if (P->kind[i] != KIND_FLUID) continue;
+        const int fine = P->x[i] > 0.5 * L;
+        nc += !fine, nf += fine;
+        mass += P->msph[i];
+        bad += fine ? !(P->hs[i] == s.h_min && P->msph[i] == s.mass_fine) : !(P->hs[i] == s.h && P->msph[i] == s.mass);
+    }
+    const int side = (int)(L / dx + 0.5);
+    printf("two levels: %d coarse + %d fine fluid particles (side %d), mass %.6f kg/m (rho0 L^2 = %.6f)\n", nc, nf,
+           side, mass, 1000.0 * L * L);
+    CHECK(nc == side * side / 2 && nf == 2 * side * side, "lattice: %d coarse, %d fine", nc, nf);
+    CHECK(bad == 0, "%d particles with the other level's h or mass", bad);
+    CHECK(fabs(mass - 1000.0 * L * L) < 1e-9, "mass %g", mass);
+    CHECK(s.h_min == 0.5 * s.h && s.dx_fine == 0.5 * dx, "fine level h %g, dx %g", s.h_min, s.dx_fine);
+    sim_free(&s);
+}
+
+/* jittered, moving two-level block beside walls, its cells built */
+static void jittered_two_levels(Sim *s, Scene *sc, double dx)
+{
+    const double L = 0.5;
+    two_levels(sc, L, dx, 9.81, 0.0);
+    tank_walls(sc, L);
+    CHECK(t_sim(s, sc) == 0, "setup");
+    Particles *P = &s->P;
+    for (int i = 0; i < P->n; i++)
+        if (P->kind[i] == KIND_FLUID) {
+            const double d = P->hs[i] < s->h ? s->dx_fine : dx;
+            P->vx[i] = t_rand() - 0.5, P->vy[i] = t_rand() - 0.5;
+            P->x[i] += 0.3 * d * (t_rand() - 0.5), P->y[i] += 0.3 * d * (t_rand() - 0.5);
+            P->rho[i] *= 1.0 + 0.01 * (t_rand() - 0.5);
+        }
+    cells_rebuild(s);
+}
+
+/* the symmetric and the gather refined loops agree, and the pairs across the two levels are met: brute force
+ * over all pairs of d rho/dt of the continuity equation (Eq. 9 with h_ij) at the particles beside the level
+ * change */
+static void sym_vs_gather_and_brute(void)
+{
+    Scene sc;
+    Sim s;
+    jittered_two_levels(&s, &sc, 0.02);
+    Particles *P = &s.P;
+    const int n = P->n;
+    double *a = malloc(sizeof(double) * 4 * (size_t)n);
+    forces_compute_mode(&s, 0);
+    for (int i = 0; i < n; i++) a[4 * i] = P->ax[i], a[4 * i + 1] = P->ay[i], a[4 * i + 2] = P->drho[i], a[4 * i + 3] = P->mumax[i];
+    forces_compute_mode(&s, 1);
+    double amax = 0, dmax = 0, ea = 0, ed = 0, em = 0;
+    for (int i = 0; i < n; i++) {
+        amax = fmax(amax, hypot(a[4 * i], a[4 * i + 1])), dmax = fmax(dmax, fabs(a[4 * i + 2]));
+        ea = fmax(ea, hypot(P->ax[i] - a[4 * i], P->ay[i] - a[4 * i + 1]));
+        ed = fmax(ed, fabs(P->drho[i] - a[4 * i + 2]));
+        em = fmax(em, fabs(P->mumax[i] - a[4 * i + 3]));
+    }
+    printf("refined: symmetric vs gather: max |da| / max|a| = %.1e, max |d drho| / max|drho| = %.1e, mu %.1e\n",
+           ea / amax, ed / dmax, em);
+    CHECK(ea < 1e-12 * amax && ed < 1e-12 * dmax && em < 1e-12, "symmetric and gather refined loops differ");
+    /* brute force: the continuity part with delta = 0, every pair */
+    s.sc.delta = 0.0;
+    forces_compute_mode(&s, 1);
+    double worst = 0.0, scale = 0.0;
+    int checked = 0;
+    for (int i = 0; i < n; i++) {
+        if (P->kind[i] != KIND_FLUID || fabs(P->x[i] - 0.25) > 0.06) continue; /* beside the level change */
+        double dr = 0.0;
+        for (int j = 0; j < n; j++) {
+            if (j == i || P->kind[j] == KIND_REMOVED) continue;
+            const double dx = P->x[i] - P->x[j], dy = P->y[i] - P->y[j], r = hypot(dx, dy);
+            const double hij = 0.5 * (P->hs[i] + P->hs[j]);
+            if (r >= 2.0 * hij) continue;
+            const double F = kernel_F(KERNEL_WENDLAND_C2, r / hij, hij);
+            dr += P->msph[j] * F * ((P->vx[i] - P->vx[j]) * dx + (P->vy[i] - P->vy[j]) * dy); /* Eq. 9 */
+        }
+        worst = fmax(worst, fabs(dr - P->drho[i]));
+        scale = fmax(scale, fabs(dr));
+        checked++;
+    }
+    printf("refined: d rho/dt beside the level change vs brute force over all pairs: %d particles, max error %.1e "
+           "of %.1e\n", checked, worst, scale);
+    CHECK(checked > 50 && worst < 1e-10 * scale, "the refined loop misses or miscounts pairs (%g of %g)", worst, scale);
+    free(a);
+    sim_free(&s);
+}
+
+/* closed, force-free, random velocities: momentum conserved over many steps across the two levels */
+static void momentum(void)
+{
+    Scene sc;
+    Sim s;
+    two_levels(&sc, 0.5, 0.02, 0.0, 20.0);
+    CHECK(t_sim(&s, &sc) == 0, "setup");
+    Particles *P = &s.P;
+    for (int i = 0; i < P->n; i++) {
+        P->vx[i] = 0.5 * (t_rand() - 0.5), P->vy[i] = 0.5 * (t_rand() - 0.5);
+        P->rho[i] = 1000.0 * (1.0 + 0.002 * (t_rand() - 0.5));
+    }
+    double px0 = 0, py0 = 0, pabs = 0;
+    for (int i = 0; i < P->n; i++)
+        px0 += P->msph[i] * P->vx[i], py0 += P->msph[i] * P->vy[i], pabs += P->msph[i] * hypot(P->vx[i], P->vy[i]);
+    int bad = 0;
+    for (int k = 0; k < 300 && !bad; k++) bad = sim_step(&s);
+    CHECK(!bad, "non-finite particle");
+    double px = 0, py = 0;
+    for (int i = 0; i < P->n; i++) px += P->msph[i] * P->vx[i], py += P->msph[i] * P->vy[i];
+    const double rel = hypot(px - px0, py - py0) / pabs;
+    printf("refined: %d particles, 300 steps, t = %.4f s: |dP| / sum m|v| = %.2e\n", P->n, s.t, rel);
+    CHECK(rel < 1e-12, "momentum drift %g", rel);
+    sim_free(&s);
+}
+
+/* a coarse particle moved into the box splits into four on the fine lattice, mass and momentum kept */
+static void split(void)
+{
+    Scene sc;
+    Sim s;
+    const double L = 0.4, dx = 0.02;
+    two_levels(&sc, L, dx, 0.0, 20.0);
+    CHECK(t_sim(&s, &sc) == 0, "setup");
+    Particles *P = &s.P;
+    int i = -1;
+    for (int k = 0; k < P->n; k++)
+        if (P->kind[k] == KIND_FLUID && P->hs[k] == s.h && (i < 0 || P->x[k] > P->x[i])) i = k;
+    const int n0 = P->n;
+    const double x = 0.6 * L, y = P->y[i], vx = 0.3, vy = -0.1, m = P->msph[i];
+    P->x[i] = x, P->vx[i] = vx, P->vy[i] = vy;
+    double M0 = 0, PX0 = 0, PY0 = 0;
+    for (int k = 0; k < P->n; k++) M0 += P->msph[k], PX0 += P->msph[k] * P->vx[k], PY0 += P->msph[k] * P->vy[k];
+    const int ns = refine_split(&s);
+    P = &s.P;
+    double M = 0, PX = 0, PY = 0, cx = 0, cy = 0;
+    int on_lattice = 0;
+    for (int k = 0; k < P->n; k++) M += P->msph[k], PX += P->msph[k] * P->vx[k], PY += P->msph[k] * P->vy[k];
+    for (int k = 0; k < P->n; k++) {
+        if (!(k == i || k >= n0)) continue;
+        cx += 0.25 * P->x[k], cy += 0.25 * P->y[k];
+        on_lattice += fabs(fabs(P->x[k] - x) - 0.25 * dx) < 1e-12 && fabs(fabs(P->y[k] - y) - 0.25 * dx) < 1e-12
+                      && P->msph[k] == 0.25 * m && P->hs[k] == s.h_min && P->vx[k] == vx && P->vy[k] == vy;
+    }
+    printf("split: %d split, %d -> %d particles, daughters on the fine lattice %d / 4, centre moved %.1e m, mass "
+           "%.1e, momentum %.1e (relative)\n", ns, n0, P->n, on_lattice, hypot(cx - x, cy - y), fabs(M - M0) / M0,
+           hypot(PX - PX0, PY - PY0) / fabs(PX0));
+    CHECK(ns == 1 && P->n == n0 + 3 && s.n_split == 1, "split %d, n %d -> %d", ns, n0, P->n);
+    CHECK(on_lattice == 4 && hypot(cx - x, cy - y) < 1e-12, "daughters not on the fine lattice (%d)", on_lattice);
+    CHECK(fabs(M - M0) < 1e-12 * M0 && hypot(PX - PX0, PY - PY0) < 1e-12 * fabs(PX0), "mass or momentum changed");
+    CHECK(refine_split(&s) == 0, "a fine particle split again");
+    sim_free(&s);
+}
+
+/* max |v| of the fluid of a still tank of side L after 0.5 s: the start-up motion of the lattice */
+static double still_vmax(Scene *sc, long *split, long *lost)
+{
+    Sim s;
+    CHECK(t_sim(&s, sc) == 0, "setup");
+    int bad = 0;
+    while (s.t < 0.5 && !bad) bad = sim_step(&s);
+    CHECK(!bad, "the still tank stopped (%s)", s.fail.what);
+    double vmax = 0.0;
+    for (int i = 0; i < s.P.n; i++)
+        if (s.P.kind[i] == KIND_FLUID) vmax = fmax(vmax, hypot(s.P.vx[i], s.P.vy[i]));
+    *split = s.n_split, *lost = s.n_lost + s.n_crossed;
+    sim_free(&s);
+    return vmax;
+}
+
+/* still water in a tank whose right half is refined stays at rest: the level change drives no flow beyond the
+ * start-up motion of a tank at the fine spacing throughout */
+static void still_tank(void)
+{
+    Scene sc, fine;
+    const double L = 0.4, dx = 0.02;
+    two_levels(&sc, L, dx, 9.81, 0.0);
+    tank_walls(&sc, L);
+    two_levels(&fine, L, 0.5 * dx, 9.81, 0.0);
+    fine.nrefine = 0;
+    tank_walls(&fine, L);
+    long split, lost, split_f, lost_f;
+    const double v = still_vmax(&sc, &split, &lost), vf = still_vmax(&fine, &split_f, &lost_f);
+    const double vref = sqrt(9.81 * L);
+    printf("still tank, t = 0.5 s: max |v| = %.4f m/s = %.3f sqrt(g L) with the right half refined (split %ld), "
+           "%.4f m/s at the fine spacing throughout\n", v, v / vref, split, vf);
+    CHECK(v < 2.0 * vf && v < 0.05 * vref, "the refined still tank moves: max |v| = %g m/s (fine: %g)", v, vf);
+    CHECK(lost == 0 && split == 0, "particles lost, through a wall or split in a still tank");
+}
+
+int main(void)
+{
+    omp_set_num_threads(1);
+    lattice_and_mass();
+    sym_vs_gather_and_brute();
+    momentum();
+    split();
+    still_tank();
+    return t_report();
+}
