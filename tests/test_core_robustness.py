@@ -79,7 +79,7 @@ def read_checkpoint(path: Path) -> dict[str, np.ndarray]:
     b = path.read_bytes()
     assert b[:8] == b"WLSPHCK\n"
     ver, mark = struct.unpack_from("<II", b, 8)
-    assert ver == 2 and mark == 0x01020304
+    assert ver == 3 and mark == 0x01020304
     out, off = {}, 24
     dtypes = {1: np.int8, 4: np.int32, 8: None}
     while off < len(b):
