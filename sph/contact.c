@@ -18,8 +18,8 @@ static int has_predecessor(const Sim *s, int q)
 static double contact_one(const Sim *s, int i, int c, double rc, double *fx, double *fy)
 {
     const Particles *P = &s->P;
-    const double hi = s->varh ? P->hs[i] : s->h; /* refine.c: the particle's level */
-    if (s->varh) rc *= hi / s->h;                 /* the range in the particle's own spacing */
+    const double hi = P->hs[i]; /* the particle's level (refine.c) */
+    rc *= hi / s->h;            /* the range in the particle's own spacing */
     const double rc2 = rc * rc, kc = (s->c0 / hi) * (s->c0 / hi); /* boundary_contact.h */
     double ax = 0.0, ay = 0.0, u = 0.0;
     for (int k = s->segstart[c]; k < s->segstart[c + 1]; k++) {
@@ -67,7 +67,7 @@ double contact_energy(const Sim *s)
         const int c = cells_index(&s->cl, P->x[i], P->y[i]);
         if (c < 0 || s->segstart[c] == s->segstart[c + 1]) continue;
         double fx, fy;
-        e += (s->varh ? P->msph[i] : s->mass) * contact_one(s, i, c, rc, &fx, &fy);
+        e += P->msph[i] * contact_one(s, i, c, rc, &fx, &fy);
     }
     return e;
 }

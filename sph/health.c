@@ -23,7 +23,7 @@
 void sim_diagnostics(const Sim *s, Diagnostics *d)
 {
     const Particles *P = &s->P;
-    const double rho0 = s->sc.rho0, m = s->mass;
+    const double rho0 = s->sc.rho0;
     const double gx = s->sc.g[0], gy = s->sc.g[1];
     const int wall_internal = boundary_wall_rho(s->sc.boundary) != NULL; /* wall densities evolve */
     int nf = 0, iv = -1, ir = -1;
@@ -33,7 +33,7 @@ void sim_diagnostics(const Sim *s, Diagnostics *d)
         if (k == KIND_FLUID) {
             nf++;
             const double w2 = P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i];
-            const double mi = s->varh ? P->msph[i] : m; /* refine.c: two levels */
+            const double mi = P->msph[i]; /* the run's mass, or its level's (refine.c) */
             ek += 0.5 * mi * w2;
             ep += mi * (-(gx * P->x[i] + gy * P->y[i]) - s->gnorm * s->z_ref); /* m |g| (z - z_ref) */
             const double e = fabs(P->rho[i] / rho0 - 1.0);
@@ -43,7 +43,7 @@ void sim_diagnostics(const Sim *s, Diagnostics *d)
         /* internal energy wherever the density evolves: fluid, and wall particles whose density evolves
          * (fixed, so their share of the pair work is stored there; dynamic walls, Crespo et al. 2007) */
         if (k == KIND_FLUID || (k == KIND_BOUNDARY && P->rep[i] == 0.0 && wall_internal))
-            ei += (s->varh ? P->msph[i] : m) * tait_energy(P->rho[i], rho0, s->B, s->sc.gamma); /* eos.h */
+            ei += P->msph[i] * tait_energy(P->rho[i], rho0, s->B, s->sc.gamma); /* eos.h */
     }
     ei += boundary_energy(s); /* what the walls store beyond that (e.g. Lennard-Jones, boundary_repulsive.h) */
     ei += contact_energy(s); /* the wall-contact potential (boundary_contact.h) */

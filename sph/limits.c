@@ -189,8 +189,7 @@ int limits_check_overlap(const Sim *s, char *err, int errlen)
 {
     const Particles *P = &s->P;
     const CellList *cl = &s->cl;
-    const double d = s->varh ? s->dx_fine : s->sc.dx; /* the finest lattice (refine.c) */
-    const double lim2 = 0.25 * d * d;
+    const double lim2 = 0.25 * s->dx_fine * s->dx_fine; /* the finest lattice (refine.c; dx with one level) */
     for (int c = cl->nx; c < cl->nx * (cl->ny - 1); c++)
         for (int i = cl->start[c]; i < cl->start[c + 1]; i++) {
             if (P->kind[i] != KIND_FLUID) continue;

@@ -326,6 +326,32 @@ static size_t utf8_bad(const unsigned char *s, size_t n)
     return n;
 }
 
+/* the named boxes of the array `key` (outlets, refine): at most max of them (`what` in the message), each box
+ * ordered; their count in *n (0 once the scene is bad) */
+static NamedBox *boxes(Ctx *c, const cJSON *arr, const char *key, int max, const char *what, int *n)
+{
+    *n = cJSON_GetArraySize(arr);
+    if (!c->bad && *n > max) {
+        char msg[64];
+        snprintf(msg, sizeof msg, "too many %s (at most %d)", what, max);
+        fail(c, key, msg, arr);
+    }
+    if (c->bad) *n = 0;
+    NamedBox *out = sph_calloc((size_t)*n + 1, sizeof(NamedBox), key);
+    for (int i = 0; i < *n && !c->bad; i++) {
+        const cJSON *e = cJSON_GetArrayItem(arr, i);
+        char p[96];
+        item_name(c, e, key, i, out[i].name);
+        snprintf(p, sizeof p, "%s[%d].box", key, i);
+        double *bx = out[i].box;
+        vec(get(e, "box"), bx, 4);
+        if (!c->bad && (bx[2] <= bx[0] || bx[3] <= bx[1]))
+            fail(c, p, "must be [xmin, ymin, xmax, ymax] with max > min", get(e, "box"));
+    }
+    if (c->bad) *n = 0;
+    return out;
+}
+
 int scene_load(const char *path, Scene *sc, char *err, int errlen)
 {
     memset(sc, 0, sizeof *sc);
@@ -510,50 +536,15 @@ int scene_load(const char *path, Scene *sc, char *err, int errlen)
         if (fabs(nn - 1.0) > 1e-6) fail(&c, p, "must be a unit vector", get(e, "normal"));
         in->speed = L > 0 ? in->q / L : 0.0;
     }
-    const cJSON *ol = get(root, "outlets");
-    sc->noutlets = cJSON_GetArraySize(ol);
     /* every fluid particle is tested against every outlet at every step */
-    if (!c.bad && sc->noutlets > SPH_MAX_OUTLETS) {
-        char msg[64];
-        snprintf(msg, sizeof msg, "too many outlets (at most %d)", SPH_MAX_OUTLETS);
-        fail(&c, "outlets", msg, ol);
-    }
-    if (c.bad) sc->noutlets = 0;
-    sc->outlets = sph_calloc((size_t)sc->noutlets + 1, sizeof(Outlet), "outlets");
-    for (int i = 0; i < sc->noutlets && !c.bad; i++) {
-        const cJSON *e = cJSON_GetArrayItem(ol, i);
-        char p[96];
-        item_name(&c, e, "outlets", i, sc->outlets[i].name);
-        snprintf(p, sizeof p, "outlets[%d].box", i);
-        double *bx = sc->outlets[i].box;
-        vec(get(e, "box"), bx, 4);
-        if (!c.bad && (bx[2] <= bx[0] || bx[3] <= bx[1]))
-            fail(&c, p, "must be [xmin, ymin, xmax, ymax] with max > min", get(e, "box"));
-    }
-    const cJSON *rl = get(root, "refine");
-    sc->nrefine = cJSON_GetArraySize(rl);
-    if (!c.bad && sc->nrefine > SPH_MAX_REFINE) {
-        char msg[64];
-        snprintf(msg, sizeof msg, "too many refinement boxes (at most %d)", SPH_MAX_REFINE);
-        fail(&c, "refine", msg, rl);
-    }
+    sc->outlets = boxes(&c, get(root, "outlets"), "outlets", SPH_MAX_OUTLETS, "outlets", &sc->noutlets);
+    sc->refine = boxes(&c, get(root, "refine"), "refine", SPH_MAX_REFINE, "refinement boxes", &sc->nrefine);
     /* the fine level's walls are dynamic boundary particles (refine.c); the other treatments have no fine level */
-    if (!c.bad && sc->nrefine > 0 && sc->boundary != BOUNDARY_DYNAMIC)
+    if (!c.bad && sc->nrefine > 0 && sc->boundary != BOUNDARY_DYNAMIC) {
         fail(&c, "refine", "needs numerics.boundary = \"dynamic\" (the refined walls are dynamic boundary particles)",
-             rl);
-    if (c.bad) sc->nrefine = 0;
-    sc->refine = sph_calloc((size_t)sc->nrefine + 1, sizeof(Refine), "refine");
-    for (int i = 0; i < sc->nrefine && !c.bad; i++) {
-        const cJSON *e = cJSON_GetArrayItem(rl, i);
-        char p[96];
-        item_name(&c, e, "refine", i, sc->refine[i].name);
-        snprintf(p, sizeof p, "refine[%d].box", i);
-        double *bx = sc->refine[i].box;
-        vec(get(e, "box"), bx, 4);
-        if (!c.bad && (bx[2] <= bx[0] || bx[3] <= bx[1]))
-            fail(&c, p, "must be [xmin, ymin, xmax, ymax] with max > min", get(e, "box"));
+             get(root, "refine"));
+        sc->nrefine = 0;
     }
-    if (c.bad) sc->nrefine = 0;
     const cJSON *pl = get(root, "probes");
     sc->nprobes = cJSON_GetArraySize(pl);
     if (!c.bad && sc->nprobes > SPH_MAX_PROBES) {

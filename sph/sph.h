@@ -49,22 +49,20 @@ typedef struct {
     double y_active;     /* [m] top of the feeding rows (follow_level) */
 } Inlet;
 
+/* a named box of the scene: an outlet (fluid entering it is removed) or a refinement box (refine.c: inside it the
+ * particles are of the fine level, spacing dx / 2, a quarter of the mass and half the smoothing length) */
 typedef struct {
     char name[SPH_MAX_NAME];
     double box[4]; /* xmin, ymin, xmax, ymax [m] */
-} Outlet;
+} NamedBox;
+typedef NamedBox Outlet;
+typedef NamedBox Refine;
 
 typedef struct {
     char name[SPH_MAX_NAME];
     double x; /* station [m] */
 } Probe;
 
-/* A refinement box (refine.c): inside it the particles are of the fine level, spacing dx / 2, a quarter of the
- * mass and half the smoothing length. */
-typedef struct {
-    char name[SPH_MAX_NAME];
-    double box[4]; /* xmin, ymin, xmax, ymax [m] */
-} Refine;
 
 typedef struct {
     /* physics */

@@ -87,24 +87,12 @@ static void sym_vs_gather(BoundaryKind b, KernelKind kern, ViscKind visc, Densit
     Scene sc;
     Sim s;
     jittered(&s, &sc, 0.02, 0.01, b, kern, visc, dens);
-    Particles *P = &s.P;
-    int n = P->n;
-    double *a = malloc(sizeof(double) * 4 * (size_t)n);
-    forces_compute_mode(&s, 0);
-    for (int i = 0; i < n; i++) a[4 * i] = P->ax[i], a[4 * i + 1] = P->ay[i], a[4 * i + 2] = P->drho[i], a[4 * i + 3] = P->mumax[i];
-    forces_compute_mode(&s, 1);
-    double amax = 0, dmax = 0, ea = 0, ed = 0, em = 0;
-    for (int i = 0; i < n; i++) {
-        amax = fmax(amax, hypot(a[4 * i], a[4 * i + 1])), dmax = fmax(dmax, fabs(a[4 * i + 2]));
-        ea = fmax(ea, hypot(P->ax[i] - a[4 * i], P->ay[i] - a[4 * i + 1]));
-        ed = fmax(ed, fabs(P->drho[i] - a[4 * i + 2]));
-        em = fmax(em, fabs(P->mumax[i] - a[4 * i + 3]));
-    }
+    double ea, ed, em;
+    t_sym_vs_gather(&s, &ea, &ed, &em);
     printf("symmetric vs gather (%s, %s, %s, %s): max |da| / max|a| = %.1e, max |d drho| / max|drho| = %.1e, mu %.1e\n",
            scheme_name(BOUNDARY_NAMES, b), scheme_name(KERNEL_NAMES, kern), scheme_name(VISC_NAMES, visc),
-           scheme_name(DENSITY_NAMES, dens), ea / amax, ed / dmax, em);
-    CHECK(ea < 1e-12 * amax && ed < 1e-12 * dmax && em < 1e-12, "symmetric and gather loops differ");
-    free(a);
+           scheme_name(DENSITY_NAMES, dens), ea, ed, em);
+    CHECK(ea < 1e-12 && ed < 1e-12 && em < 1e-12, "symmetric and gather loops differ");
     sim_free(&s);
 }
 

@@ -84,20 +84,11 @@ static void sym_vs_gather_and_brute(void)
     jittered_two_levels(&s, &sc, 0.02);
     Particles *P = &s.P;
     const int n = P->n;
-    double *a = malloc(sizeof(double) * 4 * (size_t)n);
-    forces_compute_mode(&s, 0);
-    for (int i = 0; i < n; i++) a[4 * i] = P->ax[i], a[4 * i + 1] = P->ay[i], a[4 * i + 2] = P->drho[i], a[4 * i + 3] = P->mumax[i];
-    forces_compute_mode(&s, 1);
-    double amax = 0, dmax = 0, ea = 0, ed = 0, em = 0;
-    for (int i = 0; i < n; i++) {
-        amax = fmax(amax, hypot(a[4 * i], a[4 * i + 1])), dmax = fmax(dmax, fabs(a[4 * i + 2]));
-        ea = fmax(ea, hypot(P->ax[i] - a[4 * i], P->ay[i] - a[4 * i + 1]));
-        ed = fmax(ed, fabs(P->drho[i] - a[4 * i + 2]));
-        em = fmax(em, fabs(P->mumax[i] - a[4 * i + 3]));
-    }
+    double ea, ed, em;
+    t_sym_vs_gather(&s, &ea, &ed, &em);
     printf("refined: symmetric vs gather: max |da| / max|a| = %.1e, max |d drho| / max|drho| = %.1e, mu %.1e\n",
-           ea / amax, ed / dmax, em);
-    CHECK(ea < 1e-12 * amax && ed < 1e-12 * dmax && em < 1e-12, "symmetric and gather refined loops differ");
+           ea, ed, em);
+    CHECK(ea < 1e-12 && ed < 1e-12 && em < 1e-12, "symmetric and gather refined loops differ");
     /* brute force: the continuity part with delta = 0, every pair */
     s.sc.delta = 0.0;
     forces_compute_mode(&s, 1);
@@ -121,7 +112,6 @@ static void sym_vs_gather_and_brute(void)
     printf("refined: d rho/dt beside the level change vs brute force over all pairs: %d particles, max error %.1e "
            "of %.1e\n", checked, worst, scale);
     CHECK(checked > 50 && worst < 1e-10 * scale, "the refined loop misses or miscounts pairs (%g of %g)", worst, scale);
-    free(a);
     sim_free(&s);
 }
 

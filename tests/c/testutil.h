@@ -61,6 +61,28 @@ static inline void t_scene(Scene *sc, double L, double dx, double g, double c0)
     sc->fluids[0].free_surface = L;
 }
 
+/* the derivatives of the gather loop and of the symmetric loop at the current state: their largest differences,
+ * relative to the largest |a| and |d rho/dt| (ea, ed), and of max |mu| (em, absolute) */
+static inline void t_sym_vs_gather(Sim *s, double *ea, double *ed, double *em)
+{
+    Particles *P = &s->P;
+    const int n = P->n;
+    double *a = malloc(sizeof(double) * 4 * (size_t)n);
+    forces_compute_mode(s, 0);
+    for (int i = 0; i < n; i++) a[4 * i] = P->ax[i], a[4 * i + 1] = P->ay[i], a[4 * i + 2] = P->drho[i], a[4 * i + 3] = P->mumax[i];
+    forces_compute_mode(s, 1);
+    double amax = 0, dmax = 0;
+    *ea = *ed = *em = 0;
+    for (int i = 0; i < n; i++) {
+        amax = fmax(amax, hypot(a[4 * i], a[4 * i + 1])), dmax = fmax(dmax, fabs(a[4 * i + 2]));
+        *ea = fmax(*ea, hypot(P->ax[i] - a[4 * i], P->ay[i] - a[4 * i + 1]));
+        *ed = fmax(*ed, fabs(P->drho[i] - a[4 * i + 2]));
+        *em = fmax(*em, fabs(P->mumax[i] - a[4 * i + 3]));
+    }
+    *ea /= amax, *ed /= dmax;
+    free(a);
+}
+
 static inline int t_sim(Sim *s, const Scene *sc)
 {
     memset(s, 0, sizeof *s);
