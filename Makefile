@@ -14,6 +14,7 @@ T_END    ?=           # simulated time [s]; empty: the scene's default
 AFTER    ?=           # SPH: the steady rule may hold from this simulated time on [s]; empty: the start's own (sph/WEIR.md)
 MACH     ?=           # SPH: the speed-of-sound lever v_fall / c0 [-], 0.1 to 0.5; empty: the rule's 0.1 (c0 = 10 v_fall, sph/WEIR.md)
 REFINE   ?=           # SPH: particles of DX / 2 over the crest (REFINE heads upstream of the plate) and the jet [-]; empty: one level (sph/WEIR.md)
+REFINE_DEPTH ?=       # SPH, with REFINE: the refined crest zone ends REFINE_DEPTH heads below the crest [-]; empty: at the floor
 RUN      ?=           # run directory; empty: runs/<solver>/<case>-<resolution>
 OUT      ?= reports/default   # report directory
 JOBS     ?= 1         # make rating, make sweep, make weir-runs: runs at a time (Dask workers, studies/engine.py)
@@ -46,7 +47,7 @@ ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=86 UBSAN_OPTIO
 
 help:  ## list the targets
 	@awk 'BEGIN{FS=":.*## "} /^[a-z][a-z-]*:.*## /{printf "  make %-10s %s\n", $$1, $$2}' $(MAKEFILE_LIST)
-	@echo "Variables: CASE Q[m^3/s] Z[m] DX[m] DOMAIN START FROM CELL[m] NP THREADS T_END[s] AFTER[s] MACH REFINE RUN OUT JOBS (see the top of Makefile)"
+	@echo "Variables: CASE Q[m^3/s] Z[m] DX[m] DOMAIN START FROM CELL[m] NP THREADS T_END[s] AFTER[s] MACH REFINE REFINE_DEPTH RUN OUT JOBS (see the top of Makefile)"
 
 .venv/.installed: pyproject.toml requirements.lock scripts/setup.sh
 	scripts/setup.sh
@@ -119,7 +120,7 @@ fuzz-core: build/sph .venv/.installed  ## the full fuzz run of the core's scene.
 run-sph: build/sph .venv/.installed  ## SPH weir run (default: A2, coarse, trimmed domain, until the head settles)
 	$(PY) -m sph weir --case $(CASE) $(if $(strip $(Q)),--Q $(Q)) $(if $(strip $(Z)),--z $(Z)) --dx $(DX) \
 	  --domain $(DOMAIN) --threads $(THREADS) $(if $(strip $(START)),--start $(START)) \
-	  $(if $(strip $(FROM)),--from $(FROM)) $(if $(strip $(AFTER)),--steady-after $(AFTER)) $(if $(strip $(MACH)),--mach $(MACH)) $(if $(strip $(REFINE)),--refine $(REFINE)) \
+	  $(if $(strip $(FROM)),--from $(FROM)) $(if $(strip $(AFTER)),--steady-after $(AFTER)) $(if $(strip $(MACH)),--mach $(MACH)) $(if $(strip $(REFINE)),--refine $(REFINE)) $(if $(strip $(REFINE_DEPTH)),--refine-depth $(REFINE_DEPTH)) \
 	  $(if $(strip $(T_END)),--t-end $(T_END)) $(if $(strip $(RUN)),-o $(RUN)) --force
 
 run-foam: .venv/.installed  ## OpenFOAM interFoam weir run (default: A2, coarse)

@@ -56,7 +56,7 @@ TAIL_S = 6.0  # [s] mean over the last TAIL_S of a run that ran its whole t_end 
 NAPPE_FRAMES = 20  # frames of the settled window the nappes are scored on (evenly spread)
 
 # a recorded row without the key: its run was made before the key, by the rules (one level of particles)
-SETTING_DEFAULTS = {"mach": MACH_RULE, "reservoir_dx": 1.0}
+SETTING_DEFAULTS = {"mach": MACH_RULE, "reservoir_dx": 1.0, "refined_to": "floor"}
 
 
 def mach_of(phys: dict) -> float:
@@ -309,6 +309,10 @@ def _settings(num: dict, P: float, start: str, s: dict) -> dict:
     out["mach"] = mach_of(s.get("physics") or {})
     # refinement (sph/refine.c): the spacing outside the boxes in units of the spacing inside them (1: one level)
     out["reservoir_dx"] = round(num["dx"] / num["dx_fine"], 6) if num.get("dx_fine") else 1.0
+    # how deep the refined crest zone reaches (weir.refine_depth): to the floor (and one level: "floor" too, so
+    # that refinement over the whole depth is one lever), or its bottom's depth below the crest [m]
+    crest = next((b["box"] for b in num.get("refine") or [] if b.get("name") == "crest"), None)
+    out["refined_to"] = "floor" if crest is None or crest[1] <= -P else f"{-crest[1]:.3g} m below the crest"
     begin, _, inflow = start.partition(", ")
     out.update({"P": round(P, 6), "start": begin, "inflow": inflow, "threads": s.get("threads")})
     return out
@@ -773,7 +777,7 @@ def _render_levers(levers: list[Lever]) -> list[str]:
              "in the scheme keys only, kernel, viscosity, boundary, density and integrator, counts as one lever: the preset; "
              "mach is the speed-of-sound lever, v_max / c0 of the fastest expected particle, 0.1 by the automatic rules; "
              "reservoir_dx is the refinement lever, the spacing outside the refinement boxes over the crest and the jet "
-             "in units of the spacing inside them, 1 for one level, and its run is listed at the crest's spacing), beside that base: the head each "
+             "in units of the spacing inside them, 1 for one level, and its run is listed at the crest's spacing; refined_to is how deep the refined crest zone reaches), beside that base: the head each "
              "gives (the tail mean where the run ran on past its settling, else the settled head), their difference, the lever's head against the band at its own P, "
              "the simulated time to the settled head, the core-seconds and their ratio (base / lever: above 1 the "
              "lever is cheaper), and the largest density error of each. Of several bases, the one that ran nearest "

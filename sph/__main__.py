@@ -96,6 +96,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="particles of spacing dx / 2 over the crest zone (R heads upstream of the plate and below "
                         "the crest) and the jet, dx in the reservoir (sph/WEIR.md, Refinement); the run is named "
                         "...-refine<R>")
+    w.add_argument("--refine-depth", type=float, default=None, metavar="D",
+                   help="with --refine: the refined crest zone reaches D heads below the crest instead of the floor "
+                        "(weir.refine_depth; fine water that sinks below it keeps the coarse h); the run is named "
+                        "...-refine<R>-depth<D>")
     w.add_argument("--t-end", type=float, default=None, metavar="s", help="simulated time (default 30 s)")
     g = w.add_mutually_exclusive_group()
     g.add_argument("--until-steady", dest="steady", action="store_true", default=True,
@@ -459,11 +463,13 @@ def _fmt(v: float) -> str:
 
 
 def run_name(tag: str, dx: float, domain: str, start: str | None = None, start_run: str = "",
-             steady_after: float = -1.0, mach: float = MACH_RULE, refine: float = 0.0) -> str:
+             steady_after: float = -1.0, mach: float = MACH_RULE, refine: float = 0.0,
+             refine_depth: float = 0.0) -> str:
     """``python -m sph weir``'s default run name: tag (the Table 1 case, or Q<Q>-z<z>), spacing, domain, and
     -warm after a warm start, -from-<run> after a start from another run's state, -after<s> where the steady
     rule's t_min is set (weir.steady_after), -mach<M> where the speed of sound is lowered (weir.mach),
-    -refine<R> with the refined crest and jet (weir.refine)."""
+    -refine<R> with the refined crest and jet (weir.refine), -depth<D> where the crest zone ends D heads below the
+    crest (weir.refine_depth)."""
     suffix = {"weir_equations": "-warm", "run": f"-from-{Path(start_run).name}"}.get(start or "", "")
     if steady_after >= 0.0:
         suffix += f"-after{_fmt(steady_after)}"
@@ -471,6 +477,8 @@ def run_name(tag: str, dx: float, domain: str, start: str | None = None, start_r
         suffix += f"-mach{_fmt(mach)}"
     if refine > 0.0:
         suffix += f"-refine{_fmt(refine)}"
+        if refine_depth > 0.0:
+            suffix += f"-depth{_fmt(refine_depth)}"
     return f"{tag}-dx{_fmt(dx)}-{domain}{suffix}"
 
 
@@ -498,6 +506,8 @@ def _weir(a: argparse.Namespace) -> int:
         ov.append(f"weir.mach={a.mach!r}")
     if a.refine is not None:
         ov.append(f"weir.refine={a.refine!r}")
+    if a.refine_depth is not None:
+        ov.append(f"weir.refine_depth={a.refine_depth!r}")
     if a.t_end is not None:
         ov.append(f"run.t_end={a.t_end!r}")
     ov.append(f"run.until_steady={'true' if a.steady else 'false'}")
@@ -511,7 +521,7 @@ def _weir(a: argparse.Namespace) -> int:
     is_case = bool(case) and abs(c.get("Q", -1) - Q) < 1e-12 and abs(c.get("z", -1) - z) < 1e-12
     tag = case if is_case else f"Q{_fmt(Q)}-z{_fmt(z)}"
     name = run_name(tag, sc["numerics"]["dx"], w["domain"], w.get("start"), w.get("start_run", ""),
-                    w["steady_after"], w["mach"], w["refine"])
+                    w["steady_after"], w["mach"], w["refine"], w["refine_depth"])
     sc["name"] = name
     res = _scene.resolve(sc, a.scene)
     run = a.out if a.out is not None else REPO / "runs" / "sph" / name

@@ -216,5 +216,6 @@ int sim_step(Sim *s)
     if (r) return r;
     openbc_apply(s);
     refine_split(s); /* coarse fluid that entered a refinement box (refine.c) */
+    refine_grade(s); /* the fine level's h where each particle now is */
     return 0;
 }

@@ -112,7 +112,7 @@ int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, 
     double msph = s->mass, rep = 0.0;
     if (kind == KIND_BOUNDARY) boundary_particle(s, &msph, &rep); /* the boundary treatment's wall particle */
     double hs = s->h;
-    if (s->varh && refine_inside(&s->sc, x, y)) hs = s->h_min, msph *= 0.25; /* refine.c: the fine level */
+    if (s->varh && refine_inside(&s->sc, x, y)) hs = refine_h(s, x, y), msph *= 0.25; /* refine.c: the fine level */
     P->hs[i] = hs;
     P->msph[i] = msph;
     P->rep[i] = rep;

@@ -63,7 +63,7 @@ double probe_surface(const Sim *s, double x)
     const double top = probe_column(buf, m, dx);
     if (s->varh) /* the top particle's own spacing (refine.c): a fine one stands for a square of dx / 2 */
         for (int i = 0; i < P->n; i++)
-            if (P->kind[i] == KIND_FLUID && P->y[i] == top && fabs(P->x[i] - x) < dx && P->hs[i] < s->h)
+            if (P->kind[i] == KIND_FLUID && P->y[i] == top && fabs(P->x[i] - x) < dx && sph_fine(s, i))
                 return top + 0.5 * s->dx_fine;
     return top + 0.5 * dx;
 }

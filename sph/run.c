@@ -169,7 +169,7 @@ static int write_summary(const char *dir, const Sim *s, const char *status, cons
     if (s->varh) { /* fine fluid particles outside every box: never merged back, they carry two levels there */
         int stray = 0;
         for (int i = 0; i < s->P.n; i++)
-            stray += s->P.kind[i] == KIND_FLUID && s->P.hs[i] < s->h && !refine_inside(&s->sc, s->P.x[i], s->P.y[i]);
+            stray += s->P.kind[i] == KIND_FLUID && sph_fine(s, i) && !refine_inside(&s->sc, s->P.x[i], s->P.y[i]);
         cJSON_AddNumberToObject(pc, "fine_outside_boxes", stray);
     }
     cJSON_AddNumberToObject(o, "steps", (double)s->step);

@@ -108,6 +108,10 @@ int sim_setup(Sim *s, char *err, int errlen)
     s->h_min = s->varh ? 0.5 * s->h : s->h;
     s->dx_fine = s->varh ? 0.5 * dx : dx;
     s->mass_fine = s->varh ? 0.25 * s->mass : s->mass;
+    if (refine_prepare(s)) {
+        snprintf(err, (size_t)errlen, "out of memory for the refinement boxes' raster (refine.c)");
+        return 2;
+    }
     s->gnorm = hypot(sc->g[0], sc->g[1]);
     /* deepest fluid column: free_surface minus the lowest fluid point */
     s->Hmax = 0.0;
@@ -261,5 +265,7 @@ void sim_free(Sim *s)
     s->chunk = NULL;
     s->chunk_cap = s->nchunk = 0;
     walls_free(s);
+    free(s->hmap.d);
+    s->hmap.d = NULL;
     scene_free(&s->sc);
 }

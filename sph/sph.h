@@ -160,6 +160,14 @@ typedef struct {
     int *count;      /* scratch */
 } CellList;
 
+/* refine.c: the depth inside the union of the refinement boxes on a raster (spacing ds), which grades the fine
+ * level's smoothing length across a band of width W at the union's edge */
+typedef struct {
+    float *d;              /* depth [m], clipped at W; 0 outside every box */
+    int nx, ny;
+    double x0, y0, ds, W;  /* the raster's origin and spacing, the band's width [m] */
+} HMap;
+
 typedef struct {
     Scene sc;
     Particles P, S;    /* particles and the sort scratch (swapped) */
@@ -170,6 +178,7 @@ typedef struct {
     double h_min;      /* the smallest smoothing length [m]: h, or h / 2 with refinement */
     double dx_fine, mass_fine; /* the fine level: spacing dx / 2 [m], mass rho0 dx^2 / 4 [kg/m] */
     long n_split;      /* coarse fluid particles split into four fine ones (refine.c) */
+    HMap hmap;         /* the graded band of the fine level's h (refine.c) */
     double c0;         /* speed of sound [m/s] */
     char c0_rule[160];
     double B;          /* Tait coefficient c0^2 rho0 / gamma [Pa] (Eq. 8) */
@@ -203,6 +212,9 @@ typedef struct {
     int warned_density; /* the density warning was given */
     char warning[400];  /* its text, without the "sph: warning: " prefix (summary.json health.warnings) */
 } Sim;
+
+/* refine.c: a particle of the fine level (a quarter of the coarse mass; its h varies across the graded band) */
+static inline int sph_fine(const Sim *s, int i) { return s->P.msph[i] < 0.5 * s->mass; }
 
 /* limits.c: size limits of a job, checked before anything is allocated (exit 2 with the estimate) */
 #define SPH_MAX_PARTICLES 1e9  /* int indices and the doubling capacity (particles.c) */
@@ -312,6 +324,9 @@ void openbc_follow_level(Sim *s, Inlet *in); /* follow_level: the rows below in-
 /* refine.c: two levels of particles (Feldman & Bonet 2007; Vacondio et al. 2013, splitting only) */
 int refine_inside(const Scene *sc, double x, double y); /* 1: (x, y) lies in a refinement box */
 int refine_split(Sim *s); /* split the coarse fluid particles inside a box into four; returns how many split */
+int refine_prepare(Sim *s); /* the depth raster of the boxes' union (setup); -1: out of memory */
+double refine_h(const Sim *s, double x, double y); /* a fine particle's smoothing length at (x, y) [m] */
+void refine_grade(Sim *s); /* each fine fluid particle's h from where it is now (after every step) */
 
 /* probe.c */
 double probe_surface(const Sim *s, double x);

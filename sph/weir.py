@@ -347,8 +347,11 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         # face over the whole depth (water that sinks beside the plate stays in it: fine particles are never
         # merged back), and everything downstream of the face; the reservoir upstream and the gauge stay
         # coarse (sph/WEIR.md, Refinement)
-        reach = w["refine"] * weir_equation_head(q, prm["P"], g)  # [m]
-        x0, y0 = x_face - reach, y_floor - m
+        h_we = weir_equation_head(q, prm["P"], g)  # [m]
+        reach = w["refine"] * h_we  # [m]
+        y_crest = max(p[1] for p in up)
+        depth = w["refine_depth"] * h_we  # [m] below the crest; 0: the whole depth
+        x0, y0 = x_face - reach, (y_crest - depth if depth > 0.0 else y_floor - m)
         if not x0 > x_gauge + 2.0 * h:
             raise SceneError(scene_file, "weir.refine", f"the refined crest zone ({reach:g} m upstream of the face) "
                              f"must end downstream of the gauge (x = {x_gauge:g} m) by 2 h", w["refine"])
@@ -357,7 +360,7 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         # a wall and the wall are of one level: a pair of two levels does not sum to zero in still water)
         refine = [{"name": "crest", "box": [x0, y0, x_face + m, y_top + m]},
                   {"name": "jet", "box": [x_face + m, domain[1], domain[2], domain[3]]}]
-        info["refine"] = {"R": w["refine"], "reach": reach, "dx_fine": 0.5 * dx}
+        info["refine"] = {"R": w["refine"], "reach": reach, "depth": w["refine_depth"], "dx_fine": 0.5 * dx}
     return Built(fluid, walls, inlets, outlets, probes, domain, c0=c0, c0_vmax=v_fall, info=info, t_min=t_min,
                  refine=refine)
 

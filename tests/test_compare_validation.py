@@ -71,7 +71,7 @@ def _row(name: str, Q=0.156, dx=0.04, head=0.557, core_s=100.0, mtime=0.0, level
          **changes) -> "Row":
     from compare.validation import Row
     settings = {"preset": "improved", "cfl": 0.2, "mach": 0.1, "P": 2.0, "start": "table (at rest)", "inflow": "",
-                "threads": 1, "reservoir_dx": 1.0}
+                "threads": 1, "reservoir_dx": 1.0, "refined_to": "floor"}
     settings.update(changes)
     family = tuple(sorted((k, repr(v)) for k, v in {**settings, "level": level}.items()))  # as read_row
     return Row(name, "SPH", "", Q, settings["P"], "trim", dx, "-", settings["start"], "steady", head, 10.0, 10.0,

@@ -267,6 +267,11 @@ def test_refinement_boxes_cover_the_crest_zone_and_the_jet_and_fail_loudly_when_
     with pytest.raises(S.SceneError, match="weir.refine"):
         _resolve('weir.case="A2"', "weir.refine=-1")
     assert run_name("A2", 0.04, "trim", refine=1.5) == "A2-dx0.04-trim-refine1.5"
+    # weir.refine_depth = D: the crest box ends D h below the crest (at y = 0) instead of below the floor
+    d = _resolve('weir.case="A2"', 'numerics.preset="improved"', "weir.refine=1.5", "weir.refine_depth=1.0")
+    assert d["refine"][0]["box"][1] == pytest.approx(-weir_equation_head(0.156, P))
+    assert d["refine"][0]["box"][0] == pytest.approx(-reach) and d["refine"][1] == jet
+    assert run_name("A2", 0.04, "trim", refine=1.5, refine_depth=1.0) == "A2-dx0.04-trim-refine1.5-depth1"
 
 
 def test_a_refined_weir_splits_the_water_that_enters_and_keeps_count(tmp_path):
@@ -288,6 +293,13 @@ def test_a_refined_weir_splits_the_water_that_enters_and_keeps_count(tmp_path):
     last = sorted((out / "snapshots").glob("particles_*.vtp"))[-1]
     m = pv.read(last)
     h, mass, kind = (np.asarray(m.point_data[k]) for k in ("h", "mass", "kind"))
-    fine = (kind == 0) & (h < s["numerics"]["h"])
+    hc = s["numerics"]["h"]
+    fine = (kind == 0) & (mass < 0.5 * s["numerics"]["mass"])
     assert fine.any() and np.allclose(mass[fine], s["numerics"]["mass_fine"])
-    assert np.allclose(h[fine], 0.5 * s["numerics"]["h"], rtol=1e-6)
+    # the fine h: h / 2 deeper than the band (2 h) inside the boxes, graded up to h at the crest box's upstream edge
+    x = np.asarray(m.points[:, 0])
+    x0 = s["numerics"]["refine"][0]["box"][0]
+    assert np.all((h[fine] >= 0.5 * hc * (1 - 1e-6)) & (h[fine] <= hc * (1 + 1e-6)))
+    assert np.allclose(h[fine & (x > x0 + 2.5 * hc)], 0.5 * hc, rtol=1e-6)
+    edge = fine & (x < x0 + 0.1 * hc)
+    assert not edge.any() or np.all(h[edge] > 0.9 * hc)

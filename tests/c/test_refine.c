@@ -44,7 +44,8 @@ static void lattice_and_mass(void)
         const int fine = P->x[i] > 0.5 * L;
         nc += !fine, nf += fine;
         mass += P->msph[i];
-        bad += fine ? !(P->hs[i] == s.h_min && P->msph[i] == s.mass_fine) : !(P->hs[i] == s.h && P->msph[i] == s.mass);
+        bad += fine ? !(P->hs[i] == refine_h(&s, P->x[i], P->y[i]) && P->msph[i] == s.mass_fine)
+                    : !(P->hs[i] == s.h && P->msph[i] == s.mass);
     }
     const int side = (int)(L / dx + 0.5);
     printf("two levels: %d coarse + %d fine fluid particles (side %d), mass %.6f kg/m (rho0 L^2 = %.6f)\n", nc, nf,
@@ -66,7 +67,7 @@ static void jittered_two_levels(Sim *s, Scene *sc, double dx)
     Particles *P = &s->P;
     for (int i = 0; i < P->n; i++)
         if (P->kind[i] == KIND_FLUID) {
-            const double d = P->hs[i] < s->h ? s->dx_fine : dx;
+            const double d = sph_fine(s, i) ? s->dx_fine : dx;
             P->vx[i] = t_rand() - 0.5, P->vy[i] = t_rand() - 0.5;
             P->x[i] += 0.3 * d * (t_rand() - 0.5), P->y[i] += 0.3 * d * (t_rand() - 0.5);
             P->rho[i] *= 1.0 + 0.01 * (t_rand() - 0.5);
@@ -141,6 +142,67 @@ static void momentum(void)
     sim_free(&s);
 }
 
+/* the depth inside the union of the boxes, by brute force: the nearest point of the union's edge (each face
+ * sampled every 1e-4 m where no box continues past it) */
+static double depth_brute(const Scene *sc, double x, double y)
+{
+    if (!refine_inside(sc, x, y)) return 0.0;
+    double d = HUGE_VAL;
+    for (int k = 0; k < sc->nrefine; k++) {
+        const double *b = sc->refine[k].box;
+        for (int f = 0; f < 4; f++) {
+            const int vert = f & 1; /* faces x = b[0], x = b[2] (vert), y = b[1], y = b[3] */
+            const double c = vert ? (f == 1 ? b[0] : b[2]) : (f == 0 ? b[1] : b[3]);
+            const double lo = vert ? b[1] : b[0], hi = vert ? b[3] : b[2], out = (f >= 2) ? 1e-9 : -1e-9;
+            for (double t = lo; t <= hi; t += 1e-4) {
+                const double px = vert ? c : t, py = vert ? t : c;
+                if (refine_inside(sc, px + (vert ? out : 0.0), py + (vert ? 0.0 : out))) continue;
+                d = fmin(d, hypot(px - x, py - y));
+            }
+        }
+    }
+    return d;
+}
+
+/* the fine level's h is graded across a band at the edge of the boxes' union: h at the edge, h / 2 deeper than
+ * the band, smooth in between (refine.c), with no rise at a face that another box continues past; checked
+ * against the depth by brute force over an L-shaped union with a concave corner and two boxes that touch */
+static void graded_h(void)
+{
+    Scene sc;
+    Sim s;
+    const double L = 0.4, dx = 0.02;
+    two_levels(&sc, L, dx, 0.0, 20.0);
+    free(sc.refine);
+    sc.nrefine = 3;
+    sc.refine = calloc(3, sizeof(Refine));
+    const double b[3][4] = {{0.2, -0.4, 0.8, 0.8}, {0.1, 0.3, 0.3, 0.8}, {0.8, -0.4, 1.2, 0.8}};
+    for (int k = 0; k < 3; k++) memcpy(sc.refine[k].box, b[k], sizeof b[k]);
+    CHECK(t_sim(&s, &sc) == 0, "setup");
+    const double W = s.hmap.W, dh = s.h - s.h_min;
+    double err = 0.0, slope = 0.0;
+    int n = 0;
+    for (double y = -0.45; y < 0.85; y += 0.0037)
+        for (double x = 0.05; x < 1.25; x += 0.0041) {
+            if (!refine_inside(&sc, x, y)) continue;
+            const double t = fmin(depth_brute(&sc, x, y) / W, 1.0);
+            const double h = refine_h(&s, x, y), hb = s.h_min + dh * (1.0 - t * t * (3.0 - 2.0 * t));
+            err = fmax(err, fabs(h - hb) / dh);
+            slope = fmax(slope, fabs(refine_h(&s, x + 1e-3, y) - h) / 1e-3 * W / dh);
+            n++;
+        }
+    const double h_shared = refine_h(&s, 0.8, 0.2), h_corner = refine_h(&s, 0.2 + 1e-6, 0.3 + 1e-6);
+    const double h_edge = refine_h(&s, 0.2 + 1e-6, 0.0);
+    printf("graded h: %d points of the union, max |h - h(brute-force depth)| = %.3f of h - h_fine, max slope %.2f "
+           "(h - h_fine) / W (W = %.3f m); h at the outer edge %.6f, at the concave corner %.6f, at the shared face "
+           "%.6f (h %.6f, h_fine %.6f)\n", n, err, slope, W, h_edge, h_corner, h_shared, s.h, s.h_min);
+    CHECK(n > 10000 && err < 0.02, "the graded h misses the brute-force depth by %.3f of h - h_fine", err);
+    CHECK(slope < 1.5 * 1.05, "the graded h is steeper than its smooth step: %.2f (h - h_fine) / W", slope);
+    CHECK(fabs(h_edge - s.h) < 1e-3 * s.h && fabs(h_corner - s.h) < 1e-3 * s.h, "h at the union's edge");
+    CHECK(h_shared == s.h_min, "h rises at a face that another box continues past: %g", h_shared);
+    sim_free(&s);
+}
+
 /* a coarse particle moved into the box splits into four on the fine lattice, mass and momentum kept */
 static void split(void)
 {
@@ -152,7 +214,7 @@ static void split(void)
     Particles *P = &s.P;
     int i = -1;
     for (int k = 0; k < P->n; k++)
-        if (P->kind[k] == KIND_FLUID && P->hs[k] == s.h && (i < 0 || P->x[k] > P->x[i])) i = k;
+        if (P->kind[k] == KIND_FLUID && !sph_fine(&s, k) && (i < 0 || P->x[k] > P->x[i])) i = k;
     const int n0 = P->n;
     const double x = 0.6 * L, y = P->y[i], vx = 0.3, vy = -0.1, m = P->msph[i];
     P->x[i] = x, P->vx[i] = vx, P->vy[i] = vy;
@@ -167,7 +229,8 @@ static void split(void)
         if (!(k == i || k >= n0)) continue;
         cx += 0.25 * P->x[k], cy += 0.25 * P->y[k];
         on_lattice += fabs(fabs(P->x[k] - x) - 0.25 * dx) < 1e-12 && fabs(fabs(P->y[k] - y) - 0.25 * dx) < 1e-12
-                      && P->msph[k] == 0.25 * m && P->hs[k] == s.h_min && P->vx[k] == vx && P->vy[k] == vy;
+                      && P->msph[k] == 0.25 * m && P->hs[k] == refine_h(&s, P->x[k], P->y[k]) && P->vx[k] == vx
+                      && P->vy[k] == vy;
     }
     printf("split: %d split, %d -> %d particles, daughters on the fine lattice %d / 4, centre moved %.1e m, mass "
            "%.1e, momentum %.1e (relative)\n", ns, n0, P->n, on_lattice, hypot(cx - x, cy - y), fabs(M - M0) / M0,
@@ -221,6 +284,7 @@ int main(void)
     lattice_and_mass();
     sym_vs_gather_and_brute();
     momentum();
+    graded_h();
     split();
     still_tank();
     return t_report();
