@@ -72,7 +72,7 @@ int refine_split(Sim *s)
  * edge of their union: h = h_f + (h - h_f) (1 - S(d / W)), S(t) = t^2 (3 - 2 t), d the depth inside the
  * union (the distance to the nearest point outside every box), W = REFINE_BAND h. */
 #ifndef REFINE_BAND
-#define REFINE_BAND 2.0 /* width of the graded band [coarse h] */
+#define REFINE_BAND 4.0 /* width of the graded band [coarse h] */
 #endif
 
 /* the union's edge as segments: each face of each box, less the stretches that another box continues past

@@ -74,6 +74,7 @@ static void add_scene_params(cJSON *o, const Sim *s)
     cJSON_AddNumberToObject(nm, "mass", s->mass);
     if (s->varh) { /* refine.c: the fine level */
         cJSON_AddNumberToObject(nm, "dx_fine", s->dx_fine);
+        cJSON_AddNumberToObject(nm, "refine_band", s->hmap.W); /* the graded band's width [m] */
         cJSON_AddNumberToObject(nm, "h_fine", s->h_min);
         cJSON_AddNumberToObject(nm, "mass_fine", s->mass_fine);
         cJSON *rb = cJSON_AddArrayToObject(nm, "refine");

@@ -296,10 +296,12 @@ def test_a_refined_weir_splits_the_water_that_enters_and_keeps_count(tmp_path):
     hc = s["numerics"]["h"]
     fine = (kind == 0) & (mass < 0.5 * s["numerics"]["mass"])
     assert fine.any() and np.allclose(mass[fine], s["numerics"]["mass_fine"])
-    # the fine h: h / 2 deeper than the band (2 h) inside the boxes, graded up to h at the crest box's upstream edge
+    # the fine h: h / 2 deeper than the graded band inside the boxes, up to h at the crest box's upstream edge
     x = np.asarray(m.points[:, 0])
     x0 = s["numerics"]["refine"][0]["box"][0]
     assert np.all((h[fine] >= 0.5 * hc * (1 - 1e-6)) & (h[fine] <= hc * (1 + 1e-6)))
-    assert np.allclose(h[fine & (x > x0 + 2.5 * hc)], 0.5 * hc, rtol=1e-6)
+    band = s["numerics"]["refine_band"]
+    assert band == pytest.approx(4.0 * hc)
+    assert np.allclose(h[fine & (x > x0 + band + 0.5 * hc)], 0.5 * hc, rtol=1e-6)
     edge = fine & (x < x0 + 0.1 * hc)
     assert not edge.any() or np.all(h[edge] > 0.9 * hc)

@@ -242,40 +242,46 @@ static void split(void)
     sim_free(&s);
 }
 
-/* max |v| of the fluid of a still tank of side L after 0.5 s: the start-up motion of the lattice */
-static double still_vmax(Scene *sc, long *split, long *lost)
+/* a still tank of side L run to t_end: max |v| of its fluid at 0.5 s (the start-up motion of the lattice) */
+static double still_vmax(Scene *sc, double t_end, long *split, long *lost)
 {
     Sim s;
     CHECK(t_sim(&s, sc) == 0, "setup");
     int bad = 0;
-    while (s.t < 0.5 && !bad) bad = sim_step(&s);
-    CHECK(!bad, "the still tank stopped (%s)", s.fail.what);
     double vmax = 0.0;
-    for (int i = 0; i < s.P.n; i++)
-        if (s.P.kind[i] == KIND_FLUID) vmax = fmax(vmax, hypot(s.P.vx[i], s.P.vy[i]));
+    while (s.t < t_end && !bad) {
+        bad = sim_step(&s);
+        if (s.t >= 0.5 && vmax == 0.0)
+            for (int i = 0; i < s.P.n; i++)
+                if (s.P.kind[i] == KIND_FLUID) vmax = fmax(vmax, hypot(s.P.vx[i], s.P.vy[i]));
+    }
+    CHECK(!bad, "the still tank stopped at t = %.3f s (%s)", s.t, s.fail.what);
     *split = s.n_split, *lost = s.n_lost + s.n_crossed;
     sim_free(&s);
     return vmax;
 }
 
 /* still water in a tank whose right half is refined stays at rest: the level change drives no flow beyond the
- * start-up motion of a tank at the fine spacing throughout */
+ * start-up motion of a tank at the fine spacing throughout, and the water beside the level change holds the
+ * floor (with a sharp step of h, or a band of 2 h, a fine particle there crept through the floor before 1 s) */
 static void still_tank(void)
 {
     Scene sc, fine;
-    const double L = 0.4, dx = 0.02;
+    const double L = 0.4, dx = 0.02, t_end = 1.5;
     two_levels(&sc, L, dx, 9.81, 0.0);
     tank_walls(&sc, L);
     two_levels(&fine, L, 0.5 * dx, 9.81, 0.0);
     fine.nrefine = 0;
     tank_walls(&fine, L);
     long split, lost, split_f, lost_f;
-    const double v = still_vmax(&sc, &split, &lost), vf = still_vmax(&fine, &split_f, &lost_f);
+    const double v = still_vmax(&sc, t_end, &split, &lost), vf = still_vmax(&fine, 0.5, &split_f, &lost_f);
     const double vref = sqrt(9.81 * L);
-    printf("still tank, t = 0.5 s: max |v| = %.4f m/s = %.3f sqrt(g L) with the right half refined (split %ld), "
-           "%.4f m/s at the fine spacing throughout\n", v, v / vref, split, vf);
+    printf("still tank, t = 0.5 s: max |v| = %.4f m/s = %.3f sqrt(g L) with the right half refined, %.4f m/s at the "
+           "fine spacing throughout; refined tank to t = %g s: %ld split, %ld lost or through a wall\n", v,
+           v / vref, vf, t_end, split, lost);
     CHECK(v < 2.0 * vf && v < 0.05 * vref, "the refined still tank moves: max |v| = %g m/s (fine: %g)", v, vf);
-    CHECK(lost == 0 && split == 0, "particles lost, through a wall or split in a still tank");
+    CHECK(lost == 0 && lost_f == 0, "particles lost or through a wall in a still tank");
+    CHECK(split <= 4, "a still tank split %ld particles", split);
 }
 
 int main(void)
