@@ -71,6 +71,7 @@ int refine_split(Sim *s)
  * their kernel sums start at its own. The fine particle's h rises from h / 2 deep in the boxes to h at the
  * edge of their union: h = h_f + (h - h_f) (1 - S(d / W)), S(t) = t^2 (3 - 2 t), d the depth inside the
  * union (the distance to the nearest point outside every box), W = REFINE_BAND h. */
+#define REFINE_RASTER_MAX 2e7 /* raster nodes at most (80 MB) */
 #ifndef REFINE_BAND
 #define REFINE_BAND 4.0 /* width of the graded band [coarse h] */
 #endif
@@ -124,12 +125,17 @@ int refine_prepare(Sim *s)
     free(s->hmap.d);
     s->hmap.d = NULL;
     if (!s->varh) return 0;
-    const double W = REFINE_BAND * s->h, ds = 0.25 * s->dx_fine;
+    const double W = REFINE_BAND * s->h;
     double bb[4] = {HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
     for (int k = 0; k < sc->nrefine; k++) {
         const double *b = sc->refine[k].box;
         bb[0] = fmin(bb[0], b[0]), bb[1] = fmin(bb[1], b[1]), bb[2] = fmax(bb[2], b[2]), bb[3] = fmax(bb[3], b[3]);
     }
+    /* only where particles can be (the domain), at dx / 8, coarser where that would exceed REFINE_RASTER_MAX */
+    bb[0] = fmax(bb[0], sc->domain[0]), bb[1] = fmax(bb[1], sc->domain[1]);
+    bb[2] = fmin(bb[2], sc->domain[2]), bb[3] = fmin(bb[3], sc->domain[3]);
+    if (!(bb[2] > bb[0] && bb[3] > bb[1])) bb[2] = bb[0] + s->dx_fine, bb[3] = bb[1] + s->dx_fine; /* none inside */
+    const double ds = fmax(0.25 * s->dx_fine, sqrt((bb[2] - bb[0]) * (bb[3] - bb[1]) / REFINE_RASTER_MAX));
     HMap *g = &s->hmap;
     g->x0 = bb[0], g->y0 = bb[1], g->ds = ds, g->W = W;
     g->nx = (int)ceil((bb[2] - bb[0]) / ds) + 2, g->ny = (int)ceil((bb[3] - bb[1]) / ds) + 2;

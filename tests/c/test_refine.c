@@ -201,6 +201,17 @@ static void graded_h(void)
     CHECK(fabs(h_edge - s.h) < 1e-3 * s.h && fabs(h_corner - s.h) < 1e-3 * s.h, "h at the union's edge");
     CHECK(h_shared == s.h_min, "h rises at a face that another box continues past: %g", h_shared);
     sim_free(&s);
+    /* a box far larger than the domain: the raster covers the domain only, at a spacing that bounds its size */
+    two_levels(&sc, L, dx, 0.0, 20.0);
+    const double big[4] = {-1e4, -1e4, 1e4, 1e4};
+    memcpy(sc.refine[0].box, big, sizeof big);
+    CHECK(t_sim(&s, &sc) == 0, "setup with a box larger than the domain");
+    const double nodes = (double)s.hmap.nx * s.hmap.ny;
+    printf("graded h, a box of 2e4 m in a domain of %g m: raster %d x %d at %.4f m, h %.4f at the domain's corner\n",
+           sc.domain[2] - sc.domain[0], s.hmap.nx, s.hmap.ny, s.hmap.ds, refine_h(&s, sc.domain[0], sc.domain[1]));
+    CHECK(nodes <= 2.01e7 && refine_h(&s, 0.5 * L, 0.5 * L) == s.h_min
+          && refine_h(&s, sc.domain[0] + 1e-3, sc.domain[1] + 1e-3) == s.h_min, "raster of a box beyond the domain");
+    sim_free(&s);
 }
 
 /* a coarse particle moved into the box splits into four on the fine lattice, mass and momentum kept */
