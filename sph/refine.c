@@ -48,7 +48,7 @@ int refine_split(Sim *s)
         for (int q = 1; q < 4; q++) {
             const int j = particles_add(s, xs[q], ys[q], vx, vy, rho, KIND_FLUID, -1);
             P = &s->P; /* particles_add may have moved the arrays */
-            P->msph[j] = m, P->hs[j] = refine_h(s, xs[q], ys[q]);
+            P->msph[j] = m; /* particles_add gave it the h of where it lands (refine_h; h beyond the boxes) */
             P->ax[j] = ax, P->ay[j] = ay, P->drho[j] = dr;
             P->p[j] = P->p[i], P->pr2[j] = P->pr2[i], P->c[j] = P->c[i], P->irho[j] = P->irho[i];
         }
@@ -119,6 +119,24 @@ static int edge_segments(const Scene *sc, double **out)
     return n;
 }
 
+/* the depth of (x, y) inside the union, clipped at W: 0 outside every box, W deep in one box (no face of the
+ * union within W), else the distance to the nearest point of the union's edge segments (axis-aligned) */
+static double depth(const Scene *sc, const double *seg, int ns, double W, double x, double y)
+{
+    if (!refine_inside(sc, x, y)) return 0.0;
+    for (int k = 0; k < sc->nrefine; k++) {
+        const double *b = sc->refine[k].box;
+        if (fmin(fmin(x - b[0], b[2] - x), fmin(y - b[1], b[3] - y)) >= W) return W;
+    }
+    double d = W;
+    for (int q = 0; q < ns; q++) {
+        const double *e = seg + 4 * q;
+        const double px = fmin(fmax(x, e[0]), e[2]), py = fmin(fmax(y, e[1]), e[3]);
+        d = fmin(d, hypot(px - x, py - y));
+    }
+    return d;
+}
+
 int refine_prepare(Sim *s)
 {
     const Scene *sc = &s->sc;
@@ -144,25 +162,8 @@ int refine_prepare(Sim *s)
     const int ns = edge_segments(sc, &seg);
     if (!g->d || ns < 0) { free(seg); free(g->d); g->d = NULL; return -1; }
     for (int j = 0; j < g->ny; j++)
-        for (int i = 0; i < g->nx; i++) {
-            const double x = g->x0 + i * ds, y = g->y0 + j * ds;
-            double d = 0.0;
-            if (refine_inside(sc, x, y)) {
-                d = W;
-                for (int k = 0; k < sc->nrefine; k++) { /* deep in one box: no face of the union within W */
-                    const double *b = sc->refine[k].box;
-                    const double in = fmin(fmin(x - b[0], b[2] - x), fmin(y - b[1], b[3] - y));
-                    if (in >= W) goto done;
-                }
-                for (int q = 0; q < ns; q++) { /* the nearest point of each segment (axis-aligned) */
-                    const double *e = seg + 4 * q;
-                    const double px = fmin(fmax(x, e[0]), e[2]), py = fmin(fmax(y, e[1]), e[3]);
-                    d = fmin(d, hypot(px - x, py - y));
-                }
-            }
-        done:
-            g->d[(size_t)j * g->nx + i] = (float)d;
-        }
+        for (int i = 0; i < g->nx; i++)
+            g->d[(size_t)j * g->nx + i] = (float)depth(sc, seg, ns, W, g->x0 + i * ds, g->y0 + j * ds);
     free(seg);
     return 0;
 }

@@ -267,12 +267,13 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
     if start == "run" and not w.get("start_run"):
         raise SceneError(scene_file, "weir.start_run", "start = \"run\" needs the run to start from", "")
     # [s] L (P + h) / q at the weir equations' head: the time the reservoir's water takes to be replaced once
-    t_turnover = (x_face - x_in) * (weir_equation_head(q, prm["P"], g) - y_floor) / q
+    h_we = weir_equation_head(q, prm["P"], g)  # [m] the weir equations' head at the model's P
+    t_turnover = (x_face - x_in) * (h_we - y_floor) / q
     t_min = None
     mapped: dict = {}
     x_right = max(p[0] for segs in geo.curves.values() for s in segs for p in s)
     if start == "weir_equations":
-        level = weir_equation_head(q, prm["P"], g)
+        level = h_we
         fluid = warm_start(x_in, y_floor, x_face, level, q, prm["P"], g, dx, y_top)
         # the approach flow the warm start sets (uniform) is not the developed one: the head stands on a
         # plateau below the steady head until the reservoir's water has been replaced once, which the 2 s
@@ -347,7 +348,6 @@ def build(scene: dict, scene_file: str | os.PathLike) -> Built:
         # face over the whole depth (water that sinks beside the plate stays in it: fine particles are never
         # merged back), and everything downstream of the face; the reservoir upstream and the gauge stay
         # coarse (sph/WEIR.md, Refinement)
-        h_we = weir_equation_head(q, prm["P"], g)  # [m]
         reach = w["refine"] * h_we  # [m]
         y_crest = max(p[1] for p in up)
         depth = w["refine_depth"] * h_we  # [m] below the crest; 0: the whole depth
