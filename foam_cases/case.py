@@ -29,7 +29,7 @@ from weirlab.settle import settle
 
 from .parameters import (CASES, SETTLE, ParameterError, Parameters, parameters_text, rehbock_head,  # noqa: F401
                          rehbock_start)
-from .post import HeadReader, _signame, read_fluxes, read_head, read_health, summarize  # noqa: F401
+from .post import HeadReader, _signame, git_source, read_fluxes, read_head, read_health, summarize  # noqa: F401
 
 __all__ = [
     "CASES", "SETTLE", "Parameters", "ParameterError", "RunDirError", "rehbock_head", "rehbock_start",
@@ -250,6 +250,7 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
     prog = _Progress(progress, p.endTime)
     heads = HeadReader(run_dir)
     t0 = time.monotonic()
+    source = git_source()  # the source this run (or resumed segment) runs
     status = "failed"
     stop_requested = False
     got: list[int] = []
@@ -297,4 +298,5 @@ def run(run_dir: Path, p: Parameters, case: str = "custom", stop_at_steady: bool
                 proc.wait()
     prog.done()
     killed = -proc.returncode if proc.returncode is not None and proc.returncode < 0 and not got else None
-    return summarize(run_dir, p, case, time.monotonic() - t0, status, _signame(got[0]) if got else None, killed)
+    return summarize(run_dir, p, case, time.monotonic() - t0, status, _signame(got[0]) if got else None, killed,
+                     source)

@@ -325,9 +325,11 @@ def _solver_cpu(run_dir: Path, nprocs: int) -> float | None:
 
 
 def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, status: str,
-              signal_name: str | None = None, killed: int | None = None) -> dict:
+              signal_name: str | None = None, killed: int | None = None,
+              source: tuple[str | None, bool | None] | None = None) -> dict:
     """Write RUN/head.csv and RUN/summary.json (atomically) and return the summary. ``signal_name``: the
-    signal that interrupted the driver; ``killed``: the signal that killed the solver's shell."""
+    signal that interrupted the driver; ``killed``: the signal that killed the solver's shell; ``source``:
+    git_source() when the run started (default: now)."""
     run_dir = Path(run_dir)
     t, h = read_head(run_dir)
     write_atomic(run_dir / "head.csv", "t,head\n" + "".join(f"{a:.6g},{b:.6f}\n" for a, b in zip(t, h)))
@@ -371,8 +373,10 @@ def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, statu
         "health": _health_summary(hl),
         "parameters": p.as_dict(),
         "status": status,
-        "git_commit": _git_commit(),
     }
+    summary["git_commit"], dirty = source if source is not None else git_source()
+    if dirty is not None:
+        summary["git_dirty"] = dirty
     if signal_name:
         summary["signal"] = signal_name
     if status == "failed":
@@ -381,9 +385,17 @@ def summarize(run_dir: Path, p: Parameters, case: str, wall_time_s: float, statu
     return summary
 
 
-def _git_commit() -> str | None:
-    try:
-        return subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], capture_output=True, text=True,
-                              timeout=10).stdout.strip() or None
-    except (OSError, subprocess.SubprocessError):
-        return None
+def git_source() -> tuple[str | None, bool | None]:
+    """(the repository's commit, whether its tracked files differ from it); None for what git cannot tell.
+    Read when a run starts: a summary names the source that ran, not the one checked out when it ended."""
+    def git(*args: str) -> subprocess.CompletedProcess | None:
+        try:
+            return subprocess.run(["git", "-C", str(REPO), *args], capture_output=True, text=True, timeout=10)
+        except (OSError, subprocess.SubprocessError):
+            return None
+    head = git("rev-parse", "HEAD")
+    if head is None or head.returncode != 0 or not head.stdout.strip():
+        return None, None
+    commit = head.stdout.strip()
+    st = git("status", "--porcelain", "--untracked-files=no")
+    return commit, (st.stdout.strip() != "" if st is not None and st.returncode == 0 else None)

@@ -28,6 +28,8 @@ typedef struct {
     double wall, cpu;      /* wall and CPU seconds of the run so far (all its segments) */
     int resumed;           /* times this run was resumed */
     long resumed_step;     /* step of the checkpoint the current segment started from (-1: none) */
+    char commit[128];      /* not checkpointed: the source commit this segment ran (git), read at its start */
+    int dirty;             /* not checkpointed: 1 where tracked files differed from it then, 0 clean, -1 unknown */
 } RunState;
 
 void series_push(Series *s, double t, double y);

@@ -19,9 +19,13 @@
 #include "run.h"
 #include "sph.h"
 
-static void git_commit(char *out, int len)
+/* the commit of the repository the core was built in (build/sph -> its root) and whether its tracked files
+ * differ from it, read when a run (or a resumed segment) starts: a summary names the source that ran, not
+ * the one checked out when the run ended */
+static void git_commit(char *out, int len, int *dirty)
 {
     snprintf(out, (size_t)len, "unknown");
+    *dirty = -1;
     char exe[PATH_MAX];
     ssize_t k = readlink("/proc/self/exe", exe, sizeof exe - 1);
     if (k <= 0) return;
@@ -32,7 +36,7 @@ static void git_commit(char *out, int len)
         *slash = '\0';
     }
     if (strchr(exe, '\'')) return;
-    char cmd[PATH_MAX + 64];
+    char cmd[PATH_MAX + 96];
     snprintf(cmd, sizeof cmd, "git -C '%s' rev-parse HEAD 2>/dev/null", exe);
     FILE *p = popen(cmd, "r");
     if (!p) return;
@@ -42,6 +46,13 @@ static void git_commit(char *out, int len)
         if (strlen(buf) >= 7) snprintf(out, (size_t)len, "%s", buf);
     }
     pclose(p);
+    if (!strcmp(out, "unknown")) return;
+    snprintf(cmd, sizeof cmd, "git -C '%s' status --porcelain --untracked-files=no 2>/dev/null", exe);
+    if (!(p = popen(cmd, "r"))) return;
+    const int c = fgetc(p); /* any output: a tracked file differs from the commit */
+    while (c != EOF && fgetc(p) != EOF) {
+    }
+    if (pclose(p) == 0) *dirty = c != EOF;
 }
 
 static void fmt_eta(double sec, char *buf, int len)
@@ -185,9 +196,8 @@ static int write_summary(const char *dir, const Sim *s, const char *status, cons
     cJSON_AddNumberToObject(o, "cpu_time_s", cpu);
     cJSON_AddNumberToObject(o, "particle_steps_per_cpu_s", cpu > 0 ? s->particle_steps / cpu : 0.0);
     cJSON_AddNumberToObject(o, "threads", s->threads);
-    char commit[160];
-    git_commit(commit, sizeof commit);
-    cJSON_AddStringToObject(o, "git_commit", commit);
+    cJSON_AddStringToObject(o, "git_commit", rs->commit);
+    if (rs->dirty >= 0) cJSON_AddBoolToObject(o, "git_dirty", rs->dirty);
     cJSON *sj = cJSON_AddObjectToObject(o, "steady");
     cJSON_AddStringToObject(sj, "probe", steady_probe);
     cJSON_AddBoolToObject(sj, "settled", st->settled);
@@ -424,6 +434,7 @@ static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *
     rsp->st = (SteadyResult){0, NAN, NAN, NAN, NAN, NAN};
     rsp->last_snap_step = -1;
     rsp->resumed_step = -1;
+    git_commit(rsp->commit, (int)sizeof rsp->commit, &rsp->dirty);
     for (int i = 0; i < s->P.n; i++)
         rsp->counts0[s->P.kind[i] == KIND_FLUID ? 0 : (s->P.kind[i] == KIND_BOUNDARY ? 1 : 2)]++;
     const Scene *sc = &s->sc;

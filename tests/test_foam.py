@@ -238,6 +238,9 @@ def test_coarse_run_settles_near_measured_head_and_conserves_mass(tmp_path):
                 "head_measured", "mass_balance", "status"):
         assert key in js, key
     assert js["solver"] == "openfoam" and js["cells"] > 0
+    from foam_cases.post import git_source
+    commit, dirty = git_source()  # the source that ran (read at its start; this test changes no file)
+    assert js["git_commit"] == commit and js.get("git_dirty") == dirty
     assert 0 < js["cpu_time_s"] <= js["wall_time_s"] * js["np"] + 1.0  # interFoam's own CPU seconds
 
 

@@ -168,6 +168,13 @@ def test_outputs_open_and_summary_is_complete(tmp_path: Path) -> None:
     for key in ("status", "physics", "numerics", "particles", "steps", "dt_min", "dt_max", "wall_time_s",
                 "particle_steps_per_s", "threads", "git_commit", "steady"):
         assert key in summ, key
+    # the source that ran: the core's repository's commit, and whether its tracked files differed from it
+    git = ["git", "-C", str(ROOT)]
+    head = subprocess.run([*git, "rev-parse", "HEAD"], capture_output=True, text=True)
+    if head.returncode == 0:
+        dirty = subprocess.run([*git, "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                               text=True).stdout.strip() != ""
+        assert summ["git_commit"] == head.stdout.strip() and summ["git_dirty"] is dirty
     assert summ["physics"]["c0"] == pytest.approx(10 * math.sqrt(2 * G * 0.2))
     assert "c0 = 10 max" in summ["physics"]["c0_rule"]
     rows = probes(tmp_path)
