@@ -181,6 +181,11 @@ def _status(s: dict) -> str:
     return st
 
 
+def _commit(s: dict) -> str:
+    """the commit a run ran (summary.json's git_commit, 10 digits), -dirty where its tracked files differed"""
+    return str(s.get("git_commit", "?"))[:10] + ("-dirty" if s.get("git_dirty") else "")
+
+
 def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAMES) -> Row:
     run = read_run(path)
     s = run.summary
@@ -280,7 +285,7 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
                st.t_settled if st.settled else None, t_end, tail,
                band(run.Q, P) if run.Q else None, MEASURED_HEAD.get(round(run.Q, 3)) if run.Q else None,
                next((r.head for r in PAPER_SPH if r.name == _case(run.name, run.Q)), None),
-               core_s, particles, str(s.get("git_commit", "?"))[:10], date, mesh, nappe,
+               core_s, particles, _commit(s), date, mesh, nappe,
                settings, (s.get("health") or {}).get("rho_err_max") if run.solver == "sph" else None, mtime, family,
                level)
 
@@ -331,10 +336,21 @@ def _preset_only(diff: list[str]) -> bool:
     return "preset" in diff and all(k in SCHEME_KEYS for k in diff if k != "preset")
 
 
+REFINE_KEYS = ("reservoir_dx", "refined_to")  # what a refinement sets (weir.refine, weir.refine_depth)
+
+
+def _refinement_only(diff: list[str]) -> bool:
+    """whether a refined run differs from a one-level run in the refinement's settings only (the reservoir's
+    spacing and how deep the refined crest zone reaches): one lever, the refinement (reservoir_dx)"""
+    return "reservoir_dx" in diff and all(k in REFINE_KEYS for k in diff)
+
+
 def compare_levers(rows: list[Row]) -> list[Lever]:
     """Each SPH run that differs from another run of the same discharge and spacing in exactly one setting,
     the other holding the usual value of it (the most common among the page's SPH runs): the lever and its
-    base, both with a head (settled, or a tail mean). Of several bases, the one whose run ended nearest in time (the same batch, the same machine load)."""
+    base, both with a head (settled, or a tail mean). Of several bases of one lever, the one whose run ended
+    nearest in time (the same batch, the same machine load). A run may be the lever of two settings (a refined
+    crest zone of limited depth: against the one-level run, and against the refinement to the floor)."""
     sph = [r for r in rows if r.settings is not None and r.Q is not None]
     usual: dict[str, object] = {}
     for k in (sph[0].settings if sph else {}):
@@ -353,13 +369,15 @@ def compare_levers(rows: list[Row]) -> list[Lever]:
                     and r.settings[k] is not None and b.settings.get(k) is not None]  # None: not recorded
             if _preset_only(diff):
                 diff = ["preset"]  # the scheme keys that differ come with the preset
+            elif _refinement_only(diff):
+                diff = ["reservoir_dx"]  # the refined zone's depth comes with the refinement
             if len(diff) == 1 and repr(b.settings[diff[0]]) == usual[diff[0]]:
                 out.append(Lever(r, b, diff[0]))
-    best: dict[str, Lever] = {}
+    best: dict[tuple[str, str], Lever] = {}
     for lv in out:
-        cur = best.get(lv.run.run)
+        cur = best.get((lv.run.run, lv.key))
         if cur is None or abs(lv.base.mtime - lv.run.mtime) < abs(cur.base.mtime - cur.run.mtime):
-            best[lv.run.run] = lv
+            best[(lv.run.run, lv.key)] = lv
     return sorted(best.values(), key=lambda lv: (lv.key, lv.run.Q, -lv.run.resolution, lv.run.run))
 
 
@@ -601,7 +619,9 @@ def render(rows: list[Row]) -> str:
              "not used as targets. core-s = CPU seconds of the solver (all threads; for a VOF run whose summary.json has "
              "no cpu_time_s, the driver's wall seconds times its ranks). An SPH run's status gives its largest density "
              "error max|rho/rho0 - 1| (the weakly compressible model wants about 1 %; the core warns past the "
-             "scene's checks.density_error).", ""]
+             "scene's checks.density_error). `commit` is the source a run ran, `-dirty` where its tracked files "
+             "differed from that commit (a run whose summary.json has git_dirty read both when it started; an older "
+             "one read its commit when it ended).", ""]
     carried = sum(r.carried for r in rows)
     if carried:
         lines[-2] += (f" {carried} of the {len(rows)} rows (dated in *italics*) are carried from the page's record, "
@@ -768,6 +788,15 @@ def _val(x) -> str:
     return f"{x:g}" if isinstance(x, float) else str(x)
 
 
+def _lever_label(lv: Lever) -> str:
+    """'key: base -> run', and for the refinement the depth of its refined zone where it is not the floor"""
+    b, r = lv.base.settings, lv.run.settings
+    label = f"{lv.key}: {_val(b[lv.key])} -> {_val(r[lv.key])}"
+    if lv.key == "reservoir_dx" and r.get("refined_to") != b.get("refined_to"):
+        label += f", refined to {r['refined_to']}"
+    return label
+
+
 def _render_levers(levers: list[Lever]) -> list[str]:
     if not levers:
         return []
@@ -777,7 +806,9 @@ def _render_levers(levers: list[Lever]) -> list[str]:
              "in the scheme keys only, kernel, viscosity, boundary, density and integrator, counts as one lever: the preset; "
              "mach is the speed-of-sound lever, v_max / c0 of the fastest expected particle, 0.1 by the automatic rules; "
              "reservoir_dx is the refinement lever, the spacing outside the refinement boxes over the crest and the jet "
-             "in units of the spacing inside them, 1 for one level, and its run is listed at the crest's spacing; refined_to is how deep the refined crest zone reaches), beside that base: the head each "
+             "in units of the spacing inside them, 1 for one level, and its run is listed at the crest's spacing; a refined "
+             "run whose crest zone ends above the floor counts as that lever against the one-level run; refined_to "
+             "is how deep the refined crest zone reaches, against the refinement to the floor), beside that base: the head each "
              "gives (the tail mean where the run ran on past its settling, else the settled head), their difference, the lever's head against the band at its own P, "
              "the simulated time to the settled head, the core-seconds and their ratio (base / lever: above 1 the "
              "lever is cheaper), and the largest density error of each. Of several bases, the one that ran nearest "
@@ -792,7 +823,7 @@ def _render_levers(levers: list[Lever]) -> list[str]:
         r, b = lv.run, lv.base
         hr, hb = r.best_head, b.best_head
         lines.append("| " + " | ".join([
-            r.run, f"{lv.key}: {_val(b.settings[lv.key])} -> {_val(r.settings[lv.key])}", b.run,
+            r.run, _lever_label(lv), b.run,
             _f(r.Q * 1000, ".0f"), f"{r.resolution:g}", f"{_f(hr)} ({_f(hb)})",
             _pct((hr - hb) / hb) if hr and hb else "-", _pct(band_error(hr, r.band)),
             f"{_f(r.t_settled, '.1f')} ({_f(b.t_settled, '.1f')})", f"{_f(r.core_s, '.0f')} ({_f(b.core_s, '.0f')})",

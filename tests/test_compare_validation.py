@@ -184,6 +184,30 @@ def test_a_lever_is_one_setting_off_the_usual_and_pairs_with_the_base_nearest_in
                if line.startswith("| cfl "))
     assert "cfl: 0.2 -> 0.3" in row and "1.40x" in row and "-0.7 %" in row
 
+def test_a_refined_zone_of_limited_depth_is_the_refinement_lever_and_the_depth_lever():
+    """A refined run whose crest zone ends above the floor differs from the one-level run in two settings of
+    one refinement (reservoir_dx and refined_to): one lever, the refinement, labelled with its depth; it is
+    also the depth lever against the refinement to the floor. Another setting beside them is no lever."""
+    from compare.validation import compare_levers, render
+    rows = [_row("one-level", dx=0.02, head=0.5606, core_s=700.0, mtime=0.0),
+            _row("one-level-04", dx=0.04), _row("one-level-03", dx=0.03),  # one level is the usual
+            _row("refined", dx=0.02, reservoir_dx=2.0, head=0.5583, core_s=593.0, mtime=5.0),
+            _row("refined-depth1", dx=0.02, reservoir_dx=2.0, refined_to="0.56 m below the crest", head=0.5586,
+                 core_s=391.0, mtime=6.0),
+            _row("refined-depth1-cfl", dx=0.02, reservoir_dx=2.0, refined_to="0.56 m below the crest", cfl=0.3,
+                 head=0.55, core_s=300.0, mtime=7.0)]
+    levers = {(lv.run.run, lv.key): lv for lv in compare_levers(rows)}
+    assert set(levers) == {("refined", "reservoir_dx"), ("refined-depth1", "reservoir_dx"),
+                           ("refined-depth1", "refined_to"), ("refined-depth1-cfl", "cfl")}
+    assert levers[("refined-depth1", "reservoir_dx")].base.run == "one-level"
+    assert levers[("refined-depth1", "refined_to")].base.run == "refined"
+    lines = render(rows).split("## Levers of the cost")[1].splitlines()
+    row = next(ln for ln in lines if ln.startswith("| refined-depth1 ") and "| one-level |" in ln)
+    assert "reservoir_dx: 1 -> 2, refined to 0.56 m below the crest" in row and "1.79x" in row
+    row = next(ln for ln in lines if ln.startswith("| refined ") and "| one-level |" in ln)
+    assert "reservoir_dx: 1 -> 2 |" in row  # to the floor: no depth in the label
+
+
 
 def test_the_record_carries_the_rows_of_runs_that_are_not_here(tmp_path):
     """The page's record (OUT.json) keeps every row: a later page made from other run directories carries the
@@ -315,3 +339,17 @@ def test_a_vof_run_of_another_plate_cell_outlet_or_interface_compression_is_its_
     assert "outlet at y = -1 m" in rows["B1-cell0.02-ydown1"].scheme
     assert "interface compression cAlpha 0" in rows["B1-cell0.02-calpha0"].scheme
     assert "plate cells" not in rows["B1-cell0.02"].scheme and "cAlpha" not in rows["B1-cell0.02"].scheme
+
+
+def test_a_run_of_a_modified_tree_is_marked_dirty(tmp_path):
+    """The commit column names the commit a run ran, marked -dirty where summary.json says its tracked files
+    differed from it (git_dirty), and plain where they did not or it was not recorded."""
+    run = write_sph_run(tmp_path / "A2-dx0.04-trim", h=0.55, dx=0.04, Q=0.156, times=(9.0,), P=2.0)
+    summ = json.loads((run / "summary.json").read_text())
+    for dirty, want in ((None, "0123456789"), (False, "0123456789"), (True, "0123456789-dirty")):
+        summ["git_commit"] = "0123456789abcdef"
+        summ.pop("git_dirty", None)
+        if dirty is not None:
+            summ["git_dirty"] = dirty
+        (run / "summary.json").write_text(json.dumps(summ))
+        assert read_row(run, nappe_frames=0).commit == want
