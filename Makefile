@@ -136,7 +136,8 @@ sweep: build/sph .venv/.installed  ## speed-accuracy ladder of both solvers, and
 	$(PY) -m studies sweep --threads $(THREADS) --jobs $(JOBS) -o reports/sweep
 
 weir-runs: build/sph .venv/.installed  ## SPH weir runs for the validation page: Table 1 + 56/133/200 l/s at DX (a list) into runs/sph/
-	$(PY) -m studies weir-runs --dx $(DX) --domain $(DOMAIN) --threads $(THREADS) --jobs $(JOBS) $(if $(strip $(START)),--start $(START))
+	$(PY) -m studies weir-runs --dx $(DX) --domain $(DOMAIN) --threads $(THREADS) --jobs $(JOBS) $(if $(strip $(START)),--start $(START)) \
+	  $(if $(strip $(REFINE)),--refine $(REFINE)) $(if $(strip $(REFINE_DEPTH)),--refine-depth $(REFINE_DEPTH))
 
 validation: .venv/.installed  ## docs/validation.md: every head of the runs in runs/, against the weir equations at the run's P
 	$(PY) -m compare validation

@@ -462,6 +462,14 @@ def _fmt(v: float) -> str:
     return f"{v:g}"
 
 
+def refine_suffix(refine: float = 0.0, refine_depth: float = 0.0) -> str:
+    """The run name's part for a refined crest and jet: -refine<R> (weir.refine), and -depth<D> where the crest
+    zone ends D heads below the crest (weir.refine_depth); '' for one level."""
+    if refine <= 0.0:
+        return ""
+    return f"-refine{_fmt(refine)}" + (f"-depth{_fmt(refine_depth)}" if refine_depth > 0.0 else "")
+
+
 def run_name(tag: str, dx: float, domain: str, start: str | None = None, start_run: str = "",
              steady_after: float = -1.0, mach: float = MACH_RULE, refine: float = 0.0,
              refine_depth: float = 0.0) -> str:
@@ -475,10 +483,7 @@ def run_name(tag: str, dx: float, domain: str, start: str | None = None, start_r
         suffix += f"-after{_fmt(steady_after)}"
     if mach > MACH_RULE:
         suffix += f"-mach{_fmt(mach)}"
-    if refine > 0.0:
-        suffix += f"-refine{_fmt(refine)}"
-        if refine_depth > 0.0:
-            suffix += f"-depth{_fmt(refine_depth)}"
+    suffix += refine_suffix(refine, refine_depth)
     return f"{tag}-dx{_fmt(dx)}-{domain}{suffix}"
 
 

@@ -30,6 +30,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--domain", default="trim", choices=("trim", "full"))
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--start", choices=("table", "weir_equations"), default=None, help="as python -m sph weir --start")
+    ap.add_argument("--refine", type=float, default=None, metavar="R",
+                    help="as python -m sph weir --refine: particles of dx / 2 over the crest zone and the jet")
+    ap.add_argument("--refine-depth", type=float, default=None, metavar="D",
+                    help="as python -m sph weir --refine-depth (with --refine)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scene overrides")
     add_cli_options(ap)
     a = ap.parse_args(argv)
@@ -38,7 +42,13 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         print(f"studies weir-runs: {exc}", file=sys.stderr)
         return 2
-    sfx = "-warm" if a.start == "weir_equations" else ""
+    if a.refine_depth is not None and a.refine is None:
+        print("studies weir-runs: --refine-depth needs --refine", file=sys.stderr)
+        return 2
+    from sph.__main__ import refine_suffix  # noqa: PLC0415 - the front end's run names (studies: the layer above)
+    sfx = ("-warm" if a.start == "weir_equations" else "") + refine_suffix(a.refine or 0.0, a.refine_depth or 0.0)
+    refine = ([] if a.refine is None else ["--refine", repr(a.refine)]) + \
+        ([] if a.refine_depth is None else ["--refine-depth", repr(a.refine_depth)])
     jobs = []
     for dx in a.dx:
         for c in a.cases:
@@ -50,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, args in jobs:
         run = REPO / "runs" / "sph" / name
         cmd = [sys.executable, "-m", "sph", "weir", *args, "--domain", a.domain, "--threads", str(a.threads),
-               "--quiet"] + (["--start", a.start] if a.start else []) + [x for s in a.set for x in ("--set", s)]
+               "--quiet"] + (["--start", a.start] if a.start else []) + refine + [x for s in a.set for x in ("--set", s)]
         todo.append(Job(name, tuple(cmd + ["-o", str(run)]), run, threads=a.threads, cwd=REPO,
                         resume=tuple(cmd + ["--resume", str(run)])))
 

@@ -32,3 +32,11 @@ def test_weir_runs_are_one_engine_job_per_case_and_spacing(monkeypatch):
         assert j.argv[-2:] == ("-o", str(j.run_dir)) and j.run_dir.name == j.name
         assert j.resume[-2:] == ("--resume", str(j.run_dir))
     assert wr.main(["--jobs", "0"]) == 2
+    # refined runs: the front end's options and its run names (sph.__main__.run_name)
+    calls.clear()
+    assert wr.main(["--cases", "A2", "--Q", "--dx", "0.02", "--refine", "1.5", "--refine-depth", "1"]) == 0
+    (jobs, _), = calls
+    (j,) = jobs
+    assert j.name == "A2-dx0.02-trim-refine1.5-depth1"
+    assert ("--refine", "1.5", "--refine-depth", "1.0") == j.argv[j.argv.index("--refine"):][:4]
+    assert wr.main(["--refine-depth", "1"]) == 2  # a depth without a refinement
