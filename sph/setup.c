@@ -189,8 +189,11 @@ int sim_setup(Sim *s, char *err, int errlen)
                         const double xf = x + ((q & 1) ? 0.5 : -0.5) * d, yf = y + ((q & 2) ? 0.5 : -0.5) * d;
                         if (!inside_polygon(r->poly, r->nv, xf, yf)) continue;
                         if (edge_distance(r->poly, r->nv, xf, yf) < 0.5 * d - 1e-9) continue;
-                        particles_add(s, xf, yf, r->vel[0], r->vel[1],
-                                      hydrostatic_density(s, r->free_surface - yf), KIND_FLUID, -1);
+                        const int k = particles_add(s, xf, yf, r->vel[0], r->vel[1],
+                                                    hydrostatic_density(s, r->free_surface - yf), KIND_FLUID, -1);
+                        /* a quarter of the cell's mass even where the box's edge runs between its points
+                         * (particles_add gives a point past the edge the coarse mass, and h) */
+                        s->P.msph[k] = s->mass_fine;
                         added++;
                     }
                     continue;

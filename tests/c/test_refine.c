@@ -6,8 +6,8 @@
 
 #include "testutil.h"
 
-/* a square tank of side L and spacing dx, the right half (x > L/2) refined */
-static void two_levels(Scene *sc, double L, double dx, double g, double c0)
+/* a square tank of side L and spacing dx, the right half (x > L/2 + edge) refined */
+static void two_levels_at(Scene *sc, double L, double dx, double g, double c0, double edge)
 {
     t_scene(sc, L, dx, g, c0);
     sc->boundary = BOUNDARY_DYNAMIC, sc->kernel = KERNEL_WENDLAND_C2, sc->visc = VISC_LAMINAR;
@@ -15,8 +15,13 @@ static void two_levels(Scene *sc, double L, double dx, double g, double c0)
     sc->nrefine = 1;
     sc->refine = calloc(1, sizeof(Refine));
     snprintf(sc->refine[0].name, sizeof sc->refine[0].name, "right");
-    const double b[4] = {0.5 * L, -L, 2.0 * L, 2.0 * L};
+    const double b[4] = {0.5 * L + edge, -L, 2.0 * L, 2.0 * L};
     memcpy(sc->refine[0].box, b, sizeof b);
+}
+
+static void two_levels(Scene *sc, double L, double dx, double g, double c0)
+{
+    two_levels_at(sc, L, dx, g, c0, 0.0);
 }
 
 static void tank_walls(Scene *sc, double L)
@@ -29,27 +34,30 @@ static void tank_walls(Scene *sc, double L)
     memcpy(sc->walls[0].pts, w, sizeof w);
 }
 
-static void lattice_and_mass(void)
+/* edge: the box's edge past L / 2 [m]; at 3 dx / 8 it runs between the left fine points and the centres of the
+ * coarse cells beside it, whose centres lie inside: all four quarters of such a cell are of the fine level (the
+ * two outside the box with the coarse h that the band's edge has), none of coarse mass */
+static void lattice_and_mass(double edge)
 {
     Scene sc;
     Sim s;
     const double L = 0.4, dx = 0.02;
-    two_levels(&sc, L, dx, 0.0, 20.0);
+    two_levels_at(&sc, L, dx, 0.0, 20.0, edge);
     CHECK(t_sim(&s, &sc) == 0, "setup");
     const Particles *P = &s.P;
     int nc = 0, nf = 0, bad = 0;
     double mass = 0.0;
     for (int i = 0; i < P->n; i++) {
         if (P->kind[i] != KIND_FLUID) continue;
-        const int fine = P->x[i] > 0.5 * L;
+        const int fine = P->x[i] > 0.5 * L; /* the cells right of L / 2: their centres lie inside the box */
         nc += !fine, nf += fine;
         mass += P->msph[i];
         bad += fine ? !(P->hs[i] == refine_h(&s, P->x[i], P->y[i]) && P->msph[i] == s.mass_fine)
                     : !(P->hs[i] == s.h && P->msph[i] == s.mass);
     }
     const int side = (int)(L / dx + 0.5);
-    printf("two levels: %d coarse + %d fine fluid particles (side %d), mass %.6f kg/m (rho0 L^2 = %.6f)\n", nc, nf,
-           side, mass, 1000.0 * L * L);
+    printf("two levels, edge at L/2 + %g m: %d coarse + %d fine fluid particles (side %d), mass %.6f kg/m (rho0 L^2 "
+           "= %.6f)\n", edge, nc, nf, side, mass, 1000.0 * L * L);
     CHECK(nc == side * side / 2 && nf == 2 * side * side, "lattice: %d coarse, %d fine", nc, nf);
     CHECK(bad == 0, "%d particles with the other level's h or mass", bad);
     CHECK(fabs(mass - 1000.0 * L * L) < 1e-9, "mass %g", mass);
@@ -298,7 +306,8 @@ static void still_tank(void)
 int main(void)
 {
     omp_set_num_threads(1);
-    lattice_and_mass();
+    lattice_and_mass(0.0);
+    lattice_and_mass(0.375 * 0.02); /* between the centres and the left fine points of the cells beside it */
     sym_vs_gather_and_brute();
     momentum();
     graded_h();
