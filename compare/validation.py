@@ -330,19 +330,18 @@ class Lever:
     key: str  # the one setting that differs
 
 
-def _preset_only(diff: list[str]) -> bool:
-    """whether two runs differ in their preset (numerics.preset) and otherwise in the scheme keys a preset sets
-    only: one lever, the preset"""
-    return "preset" in diff and all(k in SCHEME_KEYS for k in diff if k != "preset")
+# settings that come together as one lever: a preset sets the scheme keys (sph/scene_keys.toml), a refinement
+# the reservoir's spacing and how deep the refined crest zone reaches (weir.refine, weir.refine_depth)
+LEVER_GROUPS = {"preset": SCHEME_KEYS, "reservoir_dx": ("refined_to",)}
 
 
-REFINE_KEYS = ("reservoir_dx", "refined_to")  # what a refinement sets (weir.refine, weir.refine_depth)
-
-
-def _refinement_only(diff: list[str]) -> bool:
-    """whether a refined run differs from a one-level run in the refinement's settings only (the reservoir's
-    spacing and how deep the refined crest zone reaches): one lever, the refinement (reservoir_dx)"""
-    return "reservoir_dx" in diff and all(k in REFINE_KEYS for k in diff)
+def _one_lever(diff: list[str]) -> list[str]:
+    """the settings two runs differ in, with a group of LEVER_GROUPS (its lead setting and any of the others)
+    counted as its lead setting alone"""
+    for lead, rest in LEVER_GROUPS.items():
+        if lead in diff and all(k == lead or k in rest for k in diff):
+            return [lead]
+    return diff
 
 
 def compare_levers(rows: list[Row]) -> list[Lever]:
@@ -367,10 +366,7 @@ def compare_levers(rows: list[Row]) -> list[Lever]:
                 continue  # two table starts at different levels differ in their start too (A1 / A2 / A3)
             diff = [k for k in r.settings if r.settings[k] != b.settings.get(k)
                     and r.settings[k] is not None and b.settings.get(k) is not None]  # None: not recorded
-            if _preset_only(diff):
-                diff = ["preset"]  # the scheme keys that differ come with the preset
-            elif _refinement_only(diff):
-                diff = ["reservoir_dx"]  # the refined zone's depth comes with the refinement
+            diff = _one_lever(diff)  # the scheme keys come with the preset, the zone's depth with the refinement
             if len(diff) == 1 and repr(b.settings[diff[0]]) == usual[diff[0]]:
                 out.append(Lever(r, b, diff[0]))
     best: dict[tuple[str, str], Lever] = {}
