@@ -114,7 +114,7 @@ void openbc_apply(Sim *s)
         P->kind[i] = KIND_FLUID;
         P->inlet[i] = -1;
         const int inl = (int)(in - sc->inlets);
-        particles_add(s, nx, ny, vx, vy, hydrostatic_density(s, in->level - ny > 0.0 ? in->level - ny : 0.0), KIND_BUFFER, inl);
+        particles_add(s, nx, ny, vx, vy, hydrostatic_density(s, in->level - ny > 0.0 ? in->level - ny : 0.0), KIND_BUFFER, inl, 0);
         s->n_injected++;
     }
 }

@@ -96,7 +96,7 @@ void particles_set_capacity(Sim *s, int cap)
     resize(&s->S, cap);
 }
 
-int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, int kind, int inlet)
+int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, int kind, int inlet, int fine)
 {
     particles_reserve(s, s->P.n + 1);
     Particles *P = &s->P;
@@ -112,7 +112,7 @@ int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, 
     double msph = s->mass, rep = 0.0;
     if (kind == KIND_BOUNDARY) boundary_particle(s, &msph, &rep); /* the boundary treatment's wall particle */
     double hs = s->h;
-    if (s->varh && refine_inside(&s->sc, x, y)) hs = refine_h(s, x, y), msph *= 0.25; /* refine.c: the fine level */
+    if (s->varh && fine) hs = refine_h(s, x, y), msph *= 0.25; /* refine.c: the fine level */
     P->hs[i] = hs;
     P->msph[i] = msph;
     P->rep[i] = rep;

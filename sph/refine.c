@@ -10,7 +10,12 @@
  * kept exactly. Fine particles are never merged: the scenes this serves (a weir, a channel) carry the water
  * from the coarse reservoir through the boxes to an outlet. Wall particles are of the level where they lie
  * (setup.c): inside a box at the fine spacing, in as many layers as the coarse support needs, so that a
- * coarse particle beside a box sees a wall as deep as its kernel. */
+ * coarse particle beside a box sees a wall as deep as its kernel.
+ * The boxes' edges are first moved to the nearest cell boundaries of the coarse lattice (refine_snap): the
+ * fluid lattice decides a particle's level by the centre of its coarse cell, a wall particle by its own
+ * position, and the two rules agree only where no edge runs through a cell. Where an edge ran between a
+ * wall's fine and coarse rows, each pass dropped its own row of the cell (the plate's face, where the crest
+ * zone ends above the floor: no wall over a quarter of the wall line, the kernel sum there 10 % short). */
 #include <math.h>
 #include <stdlib.h>
 
@@ -23,6 +28,31 @@ int refine_inside(const Scene *sc, double x, double y)
         if (x >= b[0] && x <= b[2] && y >= b[1] && y <= b[3]) return 1;
     }
     return 0;
+}
+
+/* the lattice's cell boundary nearest to e: origin o, spacing dx; a cell whose centre lies on the box's edge is
+ * inside (refine_inside's >=): lo rounds such an edge down, hi up */
+static double snap_edge(double e, double o, double dx, int hi)
+{
+    if (!isfinite(e)) return e;
+    const double u = (e - o) / dx;
+    return o + dx * (hi ? floor(u + 0.5) : ceil(u - 0.5));
+}
+
+void refine_snap(Sim *s)
+{
+    Scene *sc = &s->sc;
+    if (!s->varh) return;
+    double o[2] = {sc->domain[0], sc->domain[1]}; /* the first fluid region's lattice (setup.c), else the domain's */
+    if (sc->nfluids > 0) {
+        double bb[4];
+        polygon_bbox(sc->fluids[0].poly, sc->fluids[0].nv, bb);
+        o[0] = bb[0], o[1] = bb[1];
+    }
+    for (int k = 0; k < sc->nrefine; k++) {
+        double *b = sc->refine[k].box;
+        for (int q = 0; q < 4; q++) b[q] = snap_edge(b[q], o[q & 1], sc->dx, q >= 2);
+    }
 }
 
 int refine_split(Sim *s)
@@ -46,9 +76,9 @@ int refine_split(Sim *s)
         const double vx = P->vx[i], vy = P->vy[i], rho = P->rho[i];
         const double ax = P->ax[i], ay = P->ay[i], dr = P->drho[i];
         for (int q = 1; q < 4; q++) {
-            const int j = particles_add(s, xs[q], ys[q], vx, vy, rho, KIND_FLUID, -1);
+            const int j = particles_add(s, xs[q], ys[q], vx, vy, rho, KIND_FLUID, -1, 1); /* h: refine_h */
             P = &s->P; /* particles_add may have moved the arrays */
-            P->msph[j] = m; /* particles_add gave it the h of where it lands (refine_h; h beyond the boxes) */
+            P->msph[j] = m; /* exactly a quarter of the parent's */
             P->ax[j] = ax, P->ay[j] = ay, P->drho[j] = dr;
             P->p[j] = P->p[i], P->pr2[j] = P->pr2[i], P->c[j] = P->c[i], P->irho[j] = P->irho[i];
         }

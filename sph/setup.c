@@ -49,7 +49,9 @@ static double edge_distance(const double *v, int n, double x, double y)
 }
 
 /* sample a polyline (and its offsets to the right, dynamic walls) at spacing ds; layer k lies at
- * off0 + k ldx to the right of the polyline */
+ * off0 + k ldx to the right of the polyline. keep: 0 every sample (one level); 1 the samples inside the
+ * refinement boxes, of the fine level; 2 those outside, of the coarse level (refine.c: each pass keeps the
+ * particles of its own level, by their position; the boxes' edges lie on the coarse lattice, refine_snap) */
 static void sample_wall(Sim *s, const Wall *w, double ds, int layers, double ldx, double off0, int keep)
 {
     const int nv = w->nv;
@@ -91,7 +93,7 @@ static void sample_wall(Sim *s, const Wall *w, double ds, int layers, double ldx
                 double px = ox[i] + t * ex, py = oy[i] + t * ey;
                 if (keep && (keep == 1) != refine_inside(&s->sc, px, py)) continue; /* the other level's */
                 /* rho0 here; the boundary treatment sets its walls' initial state in its init hook (boundary_init) */
-                particles_add(s, px, py, 0.0, 0.0, s->sc.rho0, KIND_BOUNDARY, -1);
+                particles_add(s, px, py, 0.0, 0.0, s->sc.rho0, KIND_BOUNDARY, -1, keep == 1);
             }
         }
         free(ox);
@@ -108,6 +110,7 @@ int sim_setup(Sim *s, char *err, int errlen)
     s->h_min = s->varh ? 0.5 * s->h : s->h;
     s->dx_fine = s->varh ? 0.5 * dx : dx;
     s->mass_fine = s->varh ? 0.25 * s->mass : s->mass;
+    refine_snap(s); /* the boxes' edges onto the coarse lattice's cell boundaries */
     if (refine_prepare(s)) {
         snprintf(err, (size_t)errlen, "out of memory for the refinement boxes' raster (refine.c)");
         return 2;
@@ -189,11 +192,8 @@ int sim_setup(Sim *s, char *err, int errlen)
                         const double xf = x + ((q & 1) ? 0.5 : -0.5) * d, yf = y + ((q & 2) ? 0.5 : -0.5) * d;
                         if (!inside_polygon(r->poly, r->nv, xf, yf)) continue;
                         if (edge_distance(r->poly, r->nv, xf, yf) < 0.5 * d - 1e-9) continue;
-                        const int k = particles_add(s, xf, yf, r->vel[0], r->vel[1],
-                                                    hydrostatic_density(s, r->free_surface - yf), KIND_FLUID, -1);
-                        /* a quarter of the cell's mass even where the box's edge runs between its points
-                         * (particles_add gives a point past the edge the coarse mass, and h) */
-                        s->P.msph[k] = s->mass_fine;
+                        particles_add(s, xf, yf, r->vel[0], r->vel[1], hydrostatic_density(s, r->free_surface - yf),
+                                      KIND_FLUID, -1, 1); /* of the cell's level: a quarter of its mass */
                         added++;
                     }
                     continue;
@@ -201,7 +201,7 @@ int sim_setup(Sim *s, char *err, int errlen)
                 if (!inside_polygon(r->poly, r->nv, x, y)) continue;
                 if (edge_distance(r->poly, r->nv, x, y) < 0.5 * dx - 1e-9) continue;
                 particles_add(s, x, y, r->vel[0], r->vel[1], hydrostatic_density(s, r->free_surface - y),
-                              KIND_FLUID, -1);
+                              KIND_FLUID, -1, 0);
                 added++;
             }
         if (!added) {
@@ -240,7 +240,7 @@ int sim_setup(Sim *s, char *err, int errlen)
                 double x = in->p0[0] + t * ex - (l + 0.5) * dx * in->normal[0];
                 double y = in->p0[1] + t * ey - (l + 0.5) * dx * in->normal[1];
                 particles_add(s, x, y, in->speed * in->normal[0], in->speed * in->normal[1],
-                              hydrostatic_density(s, in->free_surface - y), KIND_BUFFER, k);
+                              hydrostatic_density(s, in->free_surface - y), KIND_BUFFER, k, 0);
             }
     }
     /* cell list over the domain and every particle, cells of side 2h plus a skin for the motion between

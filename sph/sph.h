@@ -252,7 +252,8 @@ void particles_reserve(Sim *s, int need);
 void particles_set_capacity(Sim *s, int cap); /* both particle sets to exactly cap (restart) */
 #define SPH_PAD 16 /* padding entries after the last particle (>= the vector length, see forces_pairs.h) */
 void particles_pad(Particles *P, double rho0);
-int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, int kind, int inlet);
+/* fine: of the fine level (refine.c: a quarter of the mass, h from refine_h); the caller decides the level */
+int particles_add(Sim *s, double x, double y, double vx, double vy, double rho, int kind, int inlet, int fine);
 
 /* setup.c */
 void polygon_bbox(const double *v, int n, double box[4]); /* [xmin, ymin, xmax, ymax] of n vertices */
@@ -324,6 +325,7 @@ void openbc_follow_level(Sim *s, Inlet *in); /* follow_level: the rows below in-
 /* refine.c: two levels of particles (Feldman & Bonet 2007; Vacondio et al. 2013, splitting only) */
 int refine_inside(const Scene *sc, double x, double y); /* 1: (x, y) lies in a refinement box */
 int refine_split(Sim *s); /* split the coarse fluid particles inside a box into four; returns how many split */
+void refine_snap(Sim *s);   /* the boxes' edges onto the coarse lattice's cell boundaries (setup) */
 int refine_prepare(Sim *s); /* the depth raster of the boxes' union (setup); -1: out of memory */
 double refine_h(const Sim *s, double x, double y); /* a fine particle's smoothing length at (x, y) [m] */
 void refine_grade(Sim *s); /* each fine fluid particle's h from where it is now (after every step) */

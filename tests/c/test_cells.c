@@ -62,7 +62,7 @@ static void skin_test(void)
         for (int i = 0; i < P->n; i++)
             if (P->kind[i] != KIND_REMOVED) P->x[i] += dt * vx[P->id[i]], P->y[i] += dt * vy[P->id[i]];
         if (k % 40 == 3 && added < n0) { /* an inflow: a new particle beside the block */
-            particles_add(&s, -0.1, 0.5, 0.0, 0.0, 1000.0, KIND_FLUID, -1);
+            particles_add(&s, -0.1, 0.5, 0.0, 0.0, 1000.0, KIND_FLUID, -1, 0);
             added++;
         }
         if (k % 10 == 6) { /* an outflow: removed as openbc.c does, out of every support */
@@ -96,7 +96,7 @@ int main(void)
             double x, y;
             if (i % 3 == 0) x = 0.3 + 0.05 * t_rand(), y = 0.6 + 0.05 * t_rand();
             else x = -0.5 + 2.0 * t_rand(), y = -0.5 + 2.0 * t_rand();
-            particles_add(&s, x, y, 0, 0, 1000.0, KIND_FLUID, -1);
+            particles_add(&s, x, y, 0, 0, 1000.0, KIND_FLUID, -1, 0);
         }
         cells_rebuild(&s);
         CHECK(s.P.n == n, "rebuild kept %d of %d", s.P.n, n);

@@ -1,7 +1,8 @@
 /* test_refine.c: two levels of particles (refine.c). The set-up lays four fine particles for each coarse
- * lattice point inside a box and keeps the mass; the refined pair loops (h_ij per pair) give the same
- * derivatives from both loops and conserve momentum in a closed, force-free system; a split keeps mass and
- * momentum exactly and lands the daughters on the fine lattice; a still tank with a box stays at rest. */
+ * lattice point inside a box and keeps the mass, and the walls' particles tile a wall across a box's edge; the
+ * refined pair loops (h_ij per pair) give the same derivatives from both loops and conserve momentum in a
+ * closed, force-free system; a split keeps mass and momentum exactly and lands the daughters on the fine lattice;
+ * a still tank with a box stays at rest. */
 #include <omp.h>
 
 #include "testutil.h"
@@ -35,8 +36,8 @@ static void tank_walls(Scene *sc, double L)
 }
 
 /* edge: the box's edge past L / 2 [m]; at 3 dx / 8 it runs between the left fine points and the centres of the
- * coarse cells beside it, whose centres lie inside: all four quarters of such a cell are of the fine level (the
- * two outside the box with the coarse h that the band's edge has), none of coarse mass */
+ * coarse cells beside it, whose centres lie inside: all four quarters of such a cell are of the fine level, none
+ * of coarse mass (the edge moves to the cells' boundary at L / 2, refine_snap) */
 static void lattice_and_mass(double edge)
 {
     Scene sc;
@@ -62,6 +63,48 @@ static void lattice_and_mass(double edge)
     CHECK(bad == 0, "%d particles with the other level's h or mass", bad);
     CHECK(fabs(mass - 1000.0 * L * L) < 1e-9, "mass %g", mass);
     CHECK(s.h_min == 0.5 * s.h && s.dx_fine == 0.5 * dx, "fine level h %g, dx %g", s.h_min, s.dx_fine);
+    sim_free(&s);
+}
+
+/* the tank's floor crosses the box's edge at L / 2 + edge: its wall particles tile the floor across the level
+ * change, as the fluid's do. Each stretch dx of the floor carries the same wall mass, ceil(2 h / dx) coarse rows
+ * or twice as many fine rows of two (before the edges were moved onto the lattice, a stretch where the edge ran
+ * between a cell's fine and coarse wall rows carried half of it: each pass dropped its own row), and the wall
+ * and the fluid change level at the same boundary of the coarse lattice */
+static void wall_tiles(double edge)
+{
+    Scene sc;
+    Sim s;
+    const double L = 0.4, dx = 0.02;
+    two_levels_at(&sc, L, dx, 0.0, 20.0, edge);
+    tank_walls(&sc, L);
+    CHECK(t_sim(&s, &sc) == 0, "setup");
+    const Particles *P = &s.P;
+    const int nb = (int)(L / dx + 0.5), rows = (int)ceil(2.0 * s.h / dx);
+    double bin[64] = {0}, wall_f = HUGE_VAL, wall_c = -HUGE_VAL, fluid_f = HUGE_VAL, fluid_c = -HUGE_VAL;
+    for (int i = 0; i < P->n; i++) {
+        const double x = P->x[i];
+        if (P->kind[i] == KIND_BOUNDARY && P->y[i] < 0.0 && x >= 0.0 && x < L) {
+            bin[(int)floor(x / dx)] += P->msph[i];
+            if (sph_fine(&s, i)) wall_f = fmin(wall_f, x); else wall_c = fmax(wall_c, x);
+        }
+        if (P->kind[i] == KIND_FLUID) {
+            if (sph_fine(&s, i)) fluid_f = fmin(fluid_f, x); else fluid_c = fmax(fluid_c, x);
+        }
+    }
+    const double b = sc.refine[0].box[0], due = rows * s.mass;
+    int bad = 0, worst = 0;
+    for (int k = 0; k < nb; k++)
+        if (fabs(bin[k] - due) > 1e-9) bad++, worst = fabs(bin[k] - due) > fabs(bin[worst] - due) ? k : worst;
+    printf("two levels, edge at L/2 + %g m (on the lattice: %g m): floor wall mass per dx %g kg/m (%d of %d "
+           "stretches off, worst %g); level change of the wall at %g-%g m, of the fluid at %g-%g m\n", edge, b, due,
+           bad, nb, bin[worst], wall_c, wall_f, fluid_c, fluid_f);
+    CHECK(fabs(remainder(b, dx)) < 1e-12, "box edge %g m not on the coarse lattice's cell boundaries", b);
+    CHECK(fabs(b - (0.5 * L + edge)) <= 0.5 * dx + 1e-12, "box edge moved from %g to %g m", 0.5 * L + edge, b);
+    CHECK(bad == 0, "%d stretches of the floor with wall mass %g kg/m, %g due", bad, bin[worst], due);
+    CHECK(wall_c < b && wall_f >= b && fluid_c < b && fluid_f >= b && wall_f - wall_c <= dx && fluid_f - fluid_c <= dx,
+          "level change of the wall (%g-%g m) or the fluid (%g-%g m) not at the box's edge %g m", wall_c, wall_f,
+          fluid_c, fluid_f, b);
     sim_free(&s);
 }
 
@@ -308,6 +351,9 @@ int main(void)
     omp_set_num_threads(1);
     lattice_and_mass(0.0);
     lattice_and_mass(0.375 * 0.02); /* between the centres and the left fine points of the cells beside it */
+    wall_tiles(0.0);
+    wall_tiles(0.375 * 0.02);  /* moves back to L / 2 */
+    wall_tiles(0.625 * 0.02);  /* moves on to L / 2 + dx */
     sym_vs_gather_and_brute();
     momentum();
     graded_h();
