@@ -190,7 +190,7 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
     run = read_run(path)
     s = run.summary
     num = s.get("numerics", {}) if run.solver == "sph" else {}
-    start, level = "-", None
+    start, level, boxes = "-", None, None
     resolution = run.resolution
     if run.solver == "sph":
         scheme = (f"{num.get('preset', '?')} ({num.get('integrator', '?')}, {num.get('boundary', '?')} walls, "
@@ -202,6 +202,7 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
             scene = json.loads((path / "scene.json").read_text())
             inl = (scene.get("inlets") or [{}])[0]
             fluid = scene.get("fluid", [])
+            boxes = scene.get("refine")  # as given: the core moves their edges onto its lattice (summary.json)
             if len(fluid) == 1:  # a table start: the reservoir at rest up to this level [m]
                 level = fluid[0].get("free_surface")
             mapped = bool(fluid) and str(fluid[0].get("name", "")).startswith(MAPPED_REGION_PREFIX)
@@ -277,7 +278,7 @@ def read_row(path: Path, tail_s: float = TAIL_S, nappe_frames: int = NAPPE_FRAME
                 nappe["state"] = nappe_state(a).to_json()
         except (RunError, OSError, ValueError) as exc:
             nappe = {"error": str(exc)}
-    settings = _settings(num, P, start, s) if run.solver == "sph" else None
+    settings = _settings(num, P, start, s, boxes) if run.solver == "sph" else None
     if settings is not None:
         family = sph_family(settings, level)
     return Row(run.name, "SPH" if run.solver == "sph" else "VOF", _case(run.name, run.Q), run.Q, P, domain,
@@ -308,15 +309,18 @@ SCHEME_KEYS = ("kernel", "viscosity", "boundary", "density", "integrator")  # wh
 LEVER_KEYS = ("preset", *SCHEME_KEYS, "cfl", "h_over_dx")
 
 
-def _settings(num: dict, P: float, start: str, s: dict) -> dict:
-    """what may differ between two SPH runs of one discharge and spacing: a lever of the cost"""
+def _settings(num: dict, P: float, start: str, s: dict, boxes: list | None = None) -> dict:
+    """what may differ between two SPH runs of one discharge and spacing: a lever of the cost. boxes: the
+    refinement boxes as the scene gave them (scene.json; else summary.json's, whose edges the core has moved onto
+    its lattice, by up to dx / 2: not a setting that differs between spacings)"""
     out = {k: num.get(k) for k in LEVER_KEYS}
     out["mach"] = mach_of(s.get("physics") or {})
     # refinement (sph/refine.c): the spacing outside the boxes in units of the spacing inside them (1: one level)
     out["reservoir_dx"] = round(num["dx"] / num["dx_fine"], 6) if num.get("dx_fine") else 1.0
     # how deep the refined crest zone reaches (weir.refine_depth): to the floor (and one level: "floor" too, so
     # that refinement over the whole depth is one lever), or its bottom's depth below the crest [m]
-    crest = next((b["box"] for b in num.get("refine") or [] if b.get("name") == "crest"), None)
+    crest = next((b["box"] for b in (boxes if boxes is not None else num.get("refine")) or []
+                  if b.get("name") == "crest"), None)
     out["refined_to"] = "floor" if crest is None or crest[1] <= -P else f"{-crest[1]:.3g} m below the crest"
     begin, _, inflow = start.partition(", ")
     out.update({"P": round(P, 6), "start": begin, "inflow": inflow, "threads": s.get("threads")})

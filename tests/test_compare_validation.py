@@ -209,6 +209,17 @@ def test_a_refined_zone_of_limited_depth_is_the_refinement_lever_and_the_depth_l
 
 
 
+def test_the_depth_of_a_refined_zone_is_the_scenes_not_the_cores_moved_box():
+    """The core moves the boxes' edges onto its lattice (by up to dx / 2, summary.json); how deep the crest zone
+    reaches is the scene's setting (scene.json), so that runs of one refinement at two spacings are one family."""
+    from compare.validation import _settings
+    given = [{"name": "crest", "box": [-0.5821, -0.3881, 0.104, 1.004]}]
+    for dx, moved in ((0.04, -0.4), (0.02, -0.38)):
+        num = {"dx": dx, "dx_fine": dx / 2, "refine": [{"name": "crest", "box": [-0.6, moved, 0.1, 1.0]}]}
+        assert _settings(num, 2.0, "table (at rest), inflow", {}, given)["refined_to"] == "0.388 m below the crest"
+        assert _settings(num, 2.0, "table (at rest), inflow", {})["refined_to"] == f"{-moved:.3g} m below the crest"
+
+
 def test_the_record_carries_the_rows_of_runs_that_are_not_here(tmp_path):
     """The page's record (OUT.json) keeps every row: a later page made from other run directories carries the
     rows of the runs it did not read (marked), a run directory that is here replaces its recorded row, --fresh
