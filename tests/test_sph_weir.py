@@ -107,3 +107,23 @@ def test_no_particle_inside_a_wall(weir_run):
     # nobody behind the plate under the crest: the ventilated air pocket the jet springs over
     behind = (xy[:, 0] > x_face) & (xy[:, 0] < x_face + 0.1) & (xy[:, 1] < -0.1) & (xy[:, 1] > y_floor)
     assert not behind.any(), xy[behind]
+
+
+def test_a_refined_crest_holds_its_density_where_the_zone_ends_beside_the_plate(tmp_path):
+    """B1 with the crest zone at dx / 2 ending one head below the crest (weir.refine_depth = 1): the box's bottom
+    edge meets the plate's upstream face, where the water and the wall change level. Over the first second (the
+    reservoir filling, the first spill) the density stays within 2 % of rho0 and no particle crosses a wall. With
+    a wall that left a quarter of a cell's wall line uncovered there (the passes' rows did not meet), the water
+    beside the gap reached -5 % within 0.5 s."""
+    if not CORE.is_file():
+        pytest.skip("the SPH core is not built (make build/sph)")
+    run = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "sph", "weir", "--case", "B1", "--dx", str(DX), "--domain", "trim",
+                        "--refine", "1.5", "--refine-depth", "1", "--t-end", "1.0", "--fixed", "--threads", "1",
+                        "--quiet", "-o", str(run)], cwd=REPO, capture_output=True, text=True,
+                       env={**os.environ, "SPH_CORE": str(CORE)})
+    assert r.returncode == 0, r.stderr + r.stdout
+    summ = json.loads((run / "summary.json").read_text())
+    assert summ["status"] == "completed" and summ["t"] >= 1.0 - 1e-9
+    assert summ["health"]["rho_err_max"] < 0.02, summ["health"]
+    assert summ["particles"]["crossed_wall"] == 0 and summ["particles"]["lost"] == 0
