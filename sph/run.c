@@ -455,6 +455,10 @@ static int run(const char *scene_path, const RunOptions *opt, Sim *s, RunState *
                scheme_name(KERNEL_NAMES, sc->kernel), scheme_name(VISC_NAMES, sc->visc), sc->alpha, sc->beta, sc->nu,
                scheme_name(BOUNDARY_NAMES, sc->boundary), scheme_name(DENSITY_NAMES, sc->density),
                scheme_name(INTEGRATOR_NAMES, sc->integrator), s->threads);
+        for (int k = 0; k < sc->nrefine && s->varh; k++) /* refine.c: the boxes as the core uses them */
+            logmsg(s, "sph: refinement box \"%s\" [%g, %g, %g, %g] m (its edges on the coarse lattice), dx = %g m "
+                      "inside\n", sc->refine[k].name, sc->refine[k].box[0], sc->refine[k].box[1],
+                   sc->refine[k].box[2], sc->refine[k].box[3], s->dx_fine);
     }
 
     char csvpath[SPH_MAX_PATH + 64];
