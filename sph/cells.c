@@ -82,6 +82,7 @@ int cells_rebuild(Sim *s)
     P->cell = keep;
     P->n = acc;
     S->n = 0;
+    cl->gen++; /* the pair list of the last build is stale (forces.c) */
     P->cap = S->cap = tmp.cap;
     /* the cell of each sorted particle: the pair loops use it (not the moving position) */
     for (int c = 0; c < nc; c++)

@@ -83,6 +83,70 @@ static void make_ctx(Sim *s, PairCtx *k)
     k->CELLD = P->celld;
     k->cl = &s->cl;
     k->inv = 1.0 / s->cl.size;
+    k->PL = s->pl, k->PLS = s->pl_off, k->PLN = s->pl_len, k->pl_n = s->pl_n;
+}
+
+/* The symmetric loop's pair list, a Verlet list over the cells (Verlet 1967; LAMMPS' neighbor lists): for each
+ * particle i of the last cell build, the j of its half stencil (forces_pairs.h: the rest of its cell and the
+ * next, then three cells of the row above; j > i) that lay within reach of it at the build, in the stencil's
+ * order. Until the next build every particle stays within m / 2 of its build position at each force
+ * evaluation (cells.c; m the skin), and a fine particle's h changes by at most g m / 2 meanwhile (g the
+ * largest slope of the graded h, refine.c: 1.5 (h - h_fine) / W). So a pair within the support at any force
+ * evaluation, r < h_i + h_j (2 h_ij), lay within h_i + h_j + m (1 + g) at the build: the list holds it, and
+ * the loop tests the support over the list instead of over every particle of the stencil's cells (by their
+ * areas, a quarter of those lie within 2h, and of a fine particle's, whose cells are the coarse h's, 1 in 16).
+ * One branch-free pass after each cell build: i's list starts where its stencil's candidates would (their
+ * count is known from the cells) and holds the pl_len[i] of them within reach. */
+static void pairlist_build(Sim *s)
+{
+    const Particles *P = &s->P;
+    const CellList *cl = &s->cl;
+    const int nx = cl->nx, n = cl->start[nx * cl->ny]; /* the particles of the build */
+    const double m = cl->size - 2.0 * s->h;             /* the skin [m] */
+    const double g = s->varh && s->hmap.W > 0.0 ? 1.5 * (s->h - s->h_min) / s->hmap.W : 0.0;
+    const double reach = m * (1.0 + g) * (1.0 + 1e-9) + 1e-12; /* beyond h_i + h_j [m] */
+    const double *X = P->xr, *Y = P->yr, *H = P->hs;
+    const int *cell = P->cell, *start = cl->start;
+    const int varh = s->varh;
+    const double h = s->h;
+    if (s->pl_start_cap < n + 1) {
+        free(s->pl_off);
+        free(s->pl_len);
+        s->pl_off = sph_alloc(sizeof(long) * (size_t)(n + 1), "the pair list");
+        s->pl_len = sph_alloc(sizeof(int) * (size_t)(n + 1), "the pair list");
+        s->pl_start_cap = n + 1;
+    }
+    long *S = s->pl_off;
+    int *N = s->pl_len;
+    size_t off = 0;
+    for (int i = 0; i < n; i++) { /* the stencil's candidates of each i: the bound of its list */
+        const int c = cell[i];
+        S[i] = (long)off;
+        off += (size_t)(start[c + 2] - (i + 1)) + (size_t)(start[c + nx + 2] - start[c + nx - 1]);
+    }
+    S[n] = (long)off;
+    if (s->pl_cap < off) {
+        free(s->pl);
+        s->pl_cap = off + off / 4 + 16;
+        s->pl = sph_alloc(sizeof(int) * s->pl_cap, "the pair list");
+    }
+    int *PL = s->pl;
+#pragma omp parallel for schedule(dynamic, 256)
+    for (int i = 0; i < n; i++) {
+        const int c = cell[i];
+        const int ranges[2][2] = {{i + 1, start[c + 2]}, {start[c + nx - 1], start[c + nx + 2]}};
+        const double xi = X[i], yi = Y[i], hi = varh ? H[i] : h;
+        int *restrict out = PL + S[i], k = 0;
+        for (int part = 0; part < 2; part++)
+            for (int j = ranges[part][0]; j < ranges[part][1]; j++) {
+                const double dx = xi - X[j], dy = yi - Y[j], R = hi + (varh ? H[j] : h) + reach;
+                out[k] = j;
+                k += dx * dx + dy * dy < R * R;
+            }
+        N[i] = k;
+    }
+    s->pl_n = n;
+    s->pl_gen = cl->gen;
 }
 
 #define FL_CHUNK 256 /* candidates compacted at a time in the symmetric loop (forces_pairs.h) */
@@ -159,6 +223,8 @@ void forces_compute_mode(Sim *s, int symmetric)
     make_ctx(s, &k);
     const ForceFn fn = forces_loop_fn(s->sc.kernel, s->sc.visc, s->sc.boundary, s->sc.density, symmetric, s->varh);
     if (symmetric) {
+        if (s->pl_gen != s->cl.gen || !s->pl_off) pairlist_build(s);
+        k.PL = s->pl, k.PLS = s->pl_off, k.PLN = s->pl_len, k.pl_n = s->pl_n;
         forces_chunks(s);
         fn(s, &k);                        /* EOS, pairs, sums and body force in one parallel region */
         contact_forces(s);                /* the wall geometry at short range (boundary_contact.h) */

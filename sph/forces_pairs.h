@@ -1,8 +1,9 @@
 /* forces_pairs.h: the symmetric pair loop (each pair once), instantiated per scheme combination by
  * forces_instance.h with FL_SYM (driver name), FL_SYM_I (per-particle name) and the hooks FL_KERN, FL_VISC,
  * FL_BOUND, FL_DENS (schemes.h); the physics is in the hooks, the loop does the neighbours and the sums.
- * For particle i in cell (cx, cy) it visits the half stencil: the rest of its own cell and the cell to
- * the right (one contiguous range, j > i), then the three cells of the row above (one contiguous range).
+ * For particle i it visits its pair list (forces.c, pairlist_build): the particles of its half stencil (the
+ * rest of its own cell and the cell to the right, then the three cells of the row above; j > i) that lay
+ * within reach of it at the last cell build.
  * The pair terms go to i and, with the opposite sign where antisymmetric, to j (j > i), straight into the
  * shared derivative arrays: the particles are cut into chunks (forces_chunks) such that every j of a chunk's
  * i lies in that chunk or the next one, so the even chunks never write where another even chunk writes, nor
@@ -11,9 +12,8 @@
  * receives its terms in one fixed order (its even chunk's i in increasing order, then its odd chunk's),
  * whichever thread computes them: the sums are the same, bit for bit, on any thread count
  * (tests/c/test_momentum.c). That costs far less than computing every pair twice in a gather loop.
- * A scalar, branch-free pass over both ranges keeps the indices of the candidates within 2h (about 35 % of
- * the 3 x 3 cells of side 2h: 12.6 h^2 of 36 h^2; about 10 pairs per particle in 2D), in one list of up to
- * FL_CHUNK. The list is padded to a multiple of FL_SIMD with the padding particle (particles_pad: far
+ * A scalar, branch-free pass over the list keeps the indices of the candidates within 2h (about 10 pairs per
+ * particle in 2D), in one list of up to FL_CHUNK. The list is padded to a multiple of FL_SIMD with the padding particle (particles_pad: far
  * beyond every support, so each of its terms is exactly 0), and the vectorised pass (omp simd, gathers)
  * computes the pair terms for it with no scalar remainder loop: with two lists of about 5 pairs each, the
  * remainder loops took most of the time. i's share is summed in registers and j's stored per pair; a last
@@ -28,8 +28,6 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
     const double *restrict X = kc.X, *restrict Y = kc.Y, *restrict VX = kc.VX, *restrict VY = kc.VY;
     const double *restrict RHO = kc.RHO, *restrict PR2 = kc.PR2, *restrict C = kc.C;
     const double *restrict MS = kc.MS, *restrict REP = kc.REP, *restrict IRHO = kc.IRHO;
-    const CellList *cl = kc.cl;
-    const int nx = cl->nx;
     const double xi = X[i], yi = Y[i], vxi = VX[i], vyi = VY[i], rhoi = RHO[i], pr2i = PR2[i], ci = C[i];
     const double mi = MS[i], repi = REP[i];
     const double Vi = mi * IRHO[i];
@@ -37,26 +35,25 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
     const double *restrict H = kc.H;
     const double hi = H[i];
 #endif
-    const int c = kc.cell[i]; /* the cell of the last build, so every pair is met exactly once */
     double axi = 0.0, ayi = 0.0, dri = 0.0, mui = 0.0;
     long L[FL_CHUNK]; /* the neighbours within 2h, padded; 64-bit so that the gathers' index vectors are as
                        * wide as the doubles: GCC then runs the 4 lanes in 32-byte vectors (with int indices,
                        * in pairs of 16-byte ones) */
     double JX[FL_CHUNK], JY[FL_CHUNK], JD[FL_CHUNK], JM[FL_CHUNK]; /* their shares, scattered after */
-    const int ranges[2][2] = {{i + 1, cl->start[c + 2]}, {cl->start[c + nx - 1], cl->start[c + nx + 2]}};
-    int part = 0, j0 = ranges[0][0];
+    /* the candidates: i's pair list (forces.c; none for a particle added since the cell build) */
+    const int *restrict PL = kc.PL;
+    long t0 = i < kc.pl_n ? kc.PLS[i] : 0;
+    const long t1 = i < kc.pl_n ? t0 + kc.PLN[i] : 0;
     for (;;) {
         int m = 0;
-        while (part < 2) { /* compaction, branch-free: only pairs inside the support */
-            const int je = ranges[part][1];
-            if (j0 >= je) {
-                if (++part < 2) j0 = ranges[part][0];
-                continue;
-            }
+        /* compaction, branch-free: only pairs inside the support; at most room - m candidates at a time, so
+         * that a block of pairs ends full (room pairs) or with the list, wherever the list's extra candidates
+         * lie: the pairs' blocks, and so the sums, do not depend on the list's reach */
+        while (t0 < t1 && m < FL_CHUNK - FL_SIMD) {
             const int room = FL_CHUNK - FL_SIMD - m; /* room for the padding stays */
-            if (room <= 0) break;
-            const int j1 = je - j0 < room ? je : j0 + room;
-            for (int j = j0; j < j1; j++) {
+            const long t1b = t1 - t0 < room ? t1 : t0 + room;
+            for (long t = t0; t < t1b; t++) {
+                const int j = PL[t];
                 const double dx = xi - X[j], dy = yi - Y[j];
                 L[m] = j;
 #if FL_VARH
@@ -66,7 +63,7 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
                 m += dx * dx + dy * dy < h2x4;
 #endif
             }
-            j0 = j1;
+            t0 = t1b;
         }
         const int mp = (m + FL_SIMD - 1) / FL_SIMD * FL_SIMD;
         for (int t = m; t < mp; t++) L[t] = kc.pad; /* its terms are exactly 0 */
@@ -110,7 +107,7 @@ static void FL_SYM_I(const PairCtx *restrict k, int i, double *restrict TAX, dou
             TAX[j] += JX[t], TAY[j] += JY[t], TDR[j] += JD[t];
             TMU[j] = JM[t] > TMU[j] ? JM[t] : TMU[j];
         }
-        if (part == 2) break;
+        if (t0 >= t1) break;
     }
     TAX[i] += axi, TAY[i] += ayi, TDR[i] += dri;
     TMU[i] = mui > TMU[i] ? mui : TMU[i];

@@ -267,6 +267,11 @@ void sim_free(Sim *s)
     free(s->chunk);
     s->chunk = NULL;
     s->chunk_cap = s->nchunk = 0;
+    free(s->pl);
+    free(s->pl_off);
+    free(s->pl_len);
+    s->pl = NULL, s->pl_off = NULL, s->pl_len = NULL;
+    s->pl_cap = 0, s->pl_n = s->pl_start_cap = 0, s->pl_gen = 0;
     walls_free(s);
     free(s->hmap.d);
     s->hmap.d = NULL;

@@ -158,6 +158,7 @@ typedef struct {
     int nx, ny;
     int *start;      /* nx*ny + 1 */
     int *count;      /* scratch */
+    long gen;        /* builds so far (cells_rebuild): the pair list belongs to one (forces.c) */
 } CellList;
 
 /* refine.c: the depth inside the union of the refinement boxes on a raster (spacing ds), which grades the fine
@@ -199,6 +200,13 @@ typedef struct {
     int threads;
     int *chunk;        /* the symmetric pair loop's chunks, nchunk + 1 boundaries (forces_chunks) */
     int nchunk, chunk_cap;
+    int *pl;           /* the symmetric loop's pair list (forces.c, pairlist_build): particle i's candidates are
+                        * pl[pl_off[i] ..), pl_len[i] of them, for the pl_n particles of the cell build pl_gen */
+    long *pl_off;
+    int *pl_len;
+    size_t pl_cap;
+    int pl_n, pl_start_cap;
+    long pl_gen;
     FILE *log;
     int log_errno;     /* a write to log.txt failed (errno; output.c), the run stops with an io_error */
     Failure fail;      /* set when a check stops the run */
@@ -299,6 +307,10 @@ struct PairCtx {
     const double *H;            /* per-particle smoothing lengths [m] (the refined loops) */
     const int *cell;
     const CellList *cl;
+    const int *PL, *PLN;  /* the pair list (Sim.pl): particle i's candidates are PL[PLS[i] .. PLS[i] + PLN[i]),
+                                * for the pl_n particles of the last cell build */
+    const long *PLS;
+    int pl_n;
     int pad; /* a padding particle (index n, particles_pad): pads the symmetric loop's pair lists */
 };
 

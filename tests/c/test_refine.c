@@ -167,6 +167,57 @@ static void sym_vs_gather_and_brute(void)
     sim_free(&s);
 }
 
+/* the pair list (forces.c) of a cell build serves until the next: after every particle has moved m / 2 (m the
+ * skin, the most the cell list allows before it rebuilds) in a random direction and the fine ones have taken
+ * the graded h of where they are, the symmetric loop, on the list of the build, still meets every pair:
+ * brute force over all pairs of d rho/dt (Eq. 9 with h_ij, delta = 0) at every fluid particle */
+static void pairs_after_motion(void)
+{
+    Scene sc;
+    Sim s;
+    jittered_two_levels(&s, &sc, 0.02);
+    s.sc.delta = 0.0;
+    forces_compute_mode(&s, 1); /* builds the list */
+    Particles *P = &s.P;
+    const int n = P->n;
+    const long gen = s.cl.gen;
+    const double m = s.cl.size - 2.0 * s.h;
+    for (int i = 0; i < n; i++) {
+        const double a = 2.0 * T_PI * t_rand();
+        P->x[i] += 0.4999 * m * cos(a), P->y[i] += 0.4999 * m * sin(a);
+    }
+    refine_grade(&s);
+    forces_compute_mode(&s, 1);
+    CHECK(s.cl.gen == gen && s.pl_gen == gen, "the list was rebuilt");
+    double worst = 0.0, scale = 0.0;
+    int checked = 0;
+    long pairs = 0;
+    for (int i = 0; i < n; i++) {
+        if (P->kind[i] != KIND_FLUID) continue;
+        double dr = 0.0;
+        for (int j = 0; j < n; j++) {
+            if (j == i || P->kind[j] == KIND_REMOVED) continue;
+            const double dx = P->x[i] - P->x[j], dy = P->y[i] - P->y[j], r = hypot(dx, dy);
+            const double hij = 0.5 * (P->hs[i] + P->hs[j]);
+            if (r >= 2.0 * hij) continue;
+            const double F = kernel_F(KERNEL_WENDLAND_C2, r / hij, hij);
+            dr += P->msph[j] * F * ((P->vx[i] - P->vx[j]) * dx + (P->vy[i] - P->vy[j]) * dy); /* Eq. 9 */
+            pairs++;
+        }
+        worst = fmax(worst, fabs(dr - P->drho[i]));
+        scale = fmax(scale, fabs(dr));
+        checked++;
+    }
+    int listed = 0;
+    for (int i = 0; i < s.pl_n; i++) listed += s.pl_len[i];
+    printf("pair list after every particle moved m/2 = %.4f m: %d fluid particles, max error of d rho/dt %.1e of %.1e "
+           "(brute force); %d listed candidates (of every kind) for %ld pairs of fluid particles counted from both sides\n",
+           0.5 * m, checked, worst, scale, listed, pairs);
+    CHECK(checked > 500 && worst < 1e-10 * scale, "the pair list misses pairs after the motion (%g of %g)", worst,
+          scale);
+    sim_free(&s);
+}
+
 /* closed, force-free, random velocities: momentum conserved over many steps across the two levels */
 static void momentum(void)
 {
@@ -355,6 +406,7 @@ int main(void)
     wall_tiles(0.375 * 0.02);  /* moves back to L / 2 */
     wall_tiles(0.625 * 0.02);  /* moves on to L / 2 + dx */
     sym_vs_gather_and_brute();
+    pairs_after_motion();
     momentum();
     graded_h();
     split();
