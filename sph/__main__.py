@@ -113,12 +113,16 @@ def main(argv: list[str] | None = None) -> int:
     _common(w, steady=False)
 
     b = sub.add_parser("bench", help="SPH throughput (make bench)",
-                       description="Dam break (tank 4 m x 3 m, column 1 m x 2 m) at dx = 0.01 and 0.005 m and the weir "
-                                   "(A2, trimmed) at dx = 0.02 m, for a fixed number of steps, each scheme on 1 and 2 "
+                       description="Dam break (tank 4 m x 3 m, column 1 m x 2 m) at dx = 0.01 and 0.005 m, the weir "
+                                   "(A2, trimmed) at dx = 0.02 m and the refined weir (dx 0.04 m, crest zone and jet at "
+                                   "0.02 m), for a fixed number of steps, each scheme on 1 and 2 "
                                    "threads: particle-steps/s, force evaluations/s, simulated s per wall s, speed-ups.")
     b.add_argument("--steps", type=_steps, default=200, help="dam-break time steps per run (default %(default)s)")
     b.add_argument("--dx", type=float, nargs="+", default=[0.01, 0.005], metavar="m", help="dam-break spacings")
     b.add_argument("--weir-dx", type=float, default=0.02, metavar="m", help="weir spacing (0: no weir run)")
+    b.add_argument("--weir-refined", type=float, default=0.04, metavar="m",
+                   help="the refined weir's reservoir spacing, its crest zone (1.5 heads upstream, 1 head deep) and "
+                        "jet at half of it, for the schemes with dynamic walls (0: no refined run; default %(default)s)")
     b.add_argument("--weir-steps", type=_steps, default=1500,
                    help="weir time steps per run (default %(default)s: the snapshots at both ends are written on one "
                         "thread, and in a run of 300 steps, about 1 s, they weigh on the 2-thread ratio)")
@@ -664,10 +668,14 @@ def _bench(a: argparse.Namespace) -> int:
     jobs = [("dam break", BENCH_SCENE, dx, [f"numerics.dx={dx!r}"]) for dx in a.dx]
     if a.weir_dx:
         jobs.append(("weir A2 trim", WEIR_SCENE, a.weir_dx, [f"numerics.dx={a.weir_dx!r}", 'weir.case="A2"']))
+    if a.weir_refined:  # the fine level needs dynamic walls (sph/refine.c): not the paper's scheme
+        jobs.append(("weir A2 refined", WEIR_SCENE, a.weir_refined,
+                     [f"numerics.dx={a.weir_refined!r}", 'weir.case="A2"', "weir.refine=1.5", "weir.refine_depth=1.0"]))
+    refined_schemes = [sc for sc in schemes if sc != "paper"]
     with tempfile.TemporaryDirectory(prefix="sph-bench-") as tmp:
         for what, scene, dx, ov in jobs:
             steps = a.steps if scene == BENCH_SCENE else a.weir_steps
-            for sc in schemes:
+            for sc in (refined_schemes if what == "weir A2 refined" else schemes):
                 best: dict[tuple, dict] = {}
                 # each thread count and core in turn, a.repeat times; the baseline just before this core: the
                 # same machine state
@@ -690,21 +698,23 @@ def _bench(a: argparse.Namespace) -> int:
     base_rows = [r for r in rows if r["core"] == "baseline"]
     rows = [r for r in rows if r["core"] == "this"]
     print(f"SPH bench: dam break (tank 4 m x 3 m, column 1 m x 2 m, {a.steps} steps)"
-          + (f" and the weir (A2, trimmed, {a.weir_steps} steps)" if a.weir_dx else "")
+          + (f", the weir (A2, trimmed, {a.weir_steps} steps)" if a.weir_dx else "")
+          + (f", the refined weir (A2, trimmed, dx {a.weir_refined:g} m, crest zone and jet at "
+             f"{a.weir_refined / 2:g} m, {a.weir_steps} steps)" if a.weir_refined else "")
           + f"; the fastest of {a.repeat} interleaved runs of each")
     for sc in schemes:
         ex = next(r for r in rows if r["scheme_name"] == sc)
         print(f"  {sc}: {ex['scheme']}")
-    hdr = (f"{'case':<13} {'dx [m]':>7} {'scheme':<20} {'threads':>7} {'fluid':>7} {'steps':>6} {'wall [s]':>8} "
+    hdr = (f"{'case':<15} {'dx [m]':>7} {'scheme':<20} {'threads':>7} {'fluid':>7} {'steps':>6} {'wall [s]':>8} "
            f"{'particle-steps/s':>16} {'per CPU s':>10} {'force-evals/s':>13} {'sim s/wall s':>12}")
     print(hdr)
     for r in rows:
-        print(f"{r['what']:<13} {r['dx']:>7g} {r['scheme_name']:<20} {r['threads']:>7d} {r['fluid']!s:>7} "
+        print(f"{r['what']:<15} {r['dx']:>7g} {r['scheme_name']:<20} {r['threads']:>7d} {r['fluid']!s:>7} "
               f"{r['steps']!s:>6} {r['wall']:>8.2f} {r['pss']:>16.3e} {_e(r['pscpu']):>10} {r['fes']:>13.3e} "
               f"{r['sim_per_wall']:>12.3e}")
     t1 = min(a.threads)
     for what, _, dx, _ in jobs:
-        for sc in schemes:
+        for sc in (refined_schemes if what == "weir A2 refined" else schemes):
             base = next(r for r in rows if (r["what"], r["dx"], r["scheme_name"], r["threads"]) == (what, dx, sc, t1))
             for th in a.threads:
                 if th == t1:
