@@ -126,6 +126,23 @@ static void jittered_two_levels(Sim *s, Scene *sc, double dx)
     cells_rebuild(s);
 }
 
+/* brute force over every pair: d rho/dt of the continuity equation at particle i (Eq. 9 with h_ij; the
+ * loops' delta = 0); *pairs counts its pairs */
+static double brute_drho(const Particles *P, int i, long *pairs)
+{
+    double dr = 0.0;
+    for (int j = 0; j < P->n; j++) {
+        if (j == i || P->kind[j] == KIND_REMOVED) continue;
+        const double dx = P->x[i] - P->x[j], dy = P->y[i] - P->y[j], r = hypot(dx, dy);
+        const double hij = 0.5 * (P->hs[i] + P->hs[j]);
+        if (r >= 2.0 * hij) continue;
+        const double F = kernel_F(KERNEL_WENDLAND_C2, r / hij, hij);
+        dr += P->msph[j] * F * ((P->vx[i] - P->vx[j]) * dx + (P->vy[i] - P->vy[j]) * dy); /* Eq. 9 */
+        ++*pairs;
+    }
+    return dr;
+}
+
 /* the symmetric and the gather refined loops agree, and the pairs across the two levels are met: brute force
  * over all pairs of d rho/dt of the continuity equation (Eq. 9 with h_ij) at the particles beside the level
  * change */
@@ -148,15 +165,8 @@ static void sym_vs_gather_and_brute(void)
     int checked = 0;
     for (int i = 0; i < n; i++) {
         if (P->kind[i] != KIND_FLUID || fabs(P->x[i] - 0.25) > 0.06) continue; /* beside the level change */
-        double dr = 0.0;
-        for (int j = 0; j < n; j++) {
-            if (j == i || P->kind[j] == KIND_REMOVED) continue;
-            const double dx = P->x[i] - P->x[j], dy = P->y[i] - P->y[j], r = hypot(dx, dy);
-            const double hij = 0.5 * (P->hs[i] + P->hs[j]);
-            if (r >= 2.0 * hij) continue;
-            const double F = kernel_F(KERNEL_WENDLAND_C2, r / hij, hij);
-            dr += P->msph[j] * F * ((P->vx[i] - P->vx[j]) * dx + (P->vy[i] - P->vy[j]) * dy); /* Eq. 9 */
-        }
+        long pairs = 0;
+        const double dr = brute_drho(P, i, &pairs);
         worst = fmax(worst, fabs(dr - P->drho[i]));
         scale = fmax(scale, fabs(dr));
         checked++;
@@ -194,16 +204,7 @@ static void pairs_after_motion(void)
     long pairs = 0;
     for (int i = 0; i < n; i++) {
         if (P->kind[i] != KIND_FLUID) continue;
-        double dr = 0.0;
-        for (int j = 0; j < n; j++) {
-            if (j == i || P->kind[j] == KIND_REMOVED) continue;
-            const double dx = P->x[i] - P->x[j], dy = P->y[i] - P->y[j], r = hypot(dx, dy);
-            const double hij = 0.5 * (P->hs[i] + P->hs[j]);
-            if (r >= 2.0 * hij) continue;
-            const double F = kernel_F(KERNEL_WENDLAND_C2, r / hij, hij);
-            dr += P->msph[j] * F * ((P->vx[i] - P->vx[j]) * dx + (P->vy[i] - P->vy[j]) * dy); /* Eq. 9 */
-            pairs++;
-        }
+        const double dr = brute_drho(P, i, &pairs);
         worst = fmax(worst, fabs(dr - P->drho[i]));
         scale = fmax(scale, fabs(dr));
         checked++;
