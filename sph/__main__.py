@@ -665,17 +665,18 @@ def _bench(a: argparse.Namespace) -> int:
             print(f"sph bench: --schemes: unknown scheme {sc!r}; known: {', '.join(BENCH_SCHEMES)}", file=sys.stderr)
             return 2
     rows = []
-    jobs = [("dam break", BENCH_SCENE, dx, [f"numerics.dx={dx!r}"]) for dx in a.dx]
+    # (case, scene, dx, overrides, the schemes it runs)
+    jobs = [("dam break", BENCH_SCENE, dx, [f"numerics.dx={dx!r}"], schemes) for dx in a.dx]
     if a.weir_dx:
-        jobs.append(("weir A2 trim", WEIR_SCENE, a.weir_dx, [f"numerics.dx={a.weir_dx!r}", 'weir.case="A2"']))
+        jobs.append(("weir A2 trim", WEIR_SCENE, a.weir_dx, [f"numerics.dx={a.weir_dx!r}", 'weir.case="A2"'], schemes))
     if a.weir_refined:  # the fine level needs dynamic walls (sph/refine.c): not the paper's scheme
         jobs.append(("weir A2 refined", WEIR_SCENE, a.weir_refined,
-                     [f"numerics.dx={a.weir_refined!r}", 'weir.case="A2"', "weir.refine=1.5", "weir.refine_depth=1.0"]))
-    refined_schemes = [sc for sc in schemes if sc != "paper"]
+                     [f"numerics.dx={a.weir_refined!r}", 'weir.case="A2"', "weir.refine=1.5", "weir.refine_depth=1.0"],
+                     [sc for sc in schemes if sc != "paper"]))
     with tempfile.TemporaryDirectory(prefix="sph-bench-") as tmp:
-        for what, scene, dx, ov in jobs:
+        for what, scene, dx, ov, job_schemes in jobs:
             steps = a.steps if scene == BENCH_SCENE else a.weir_steps
-            for sc in (refined_schemes if what == "weir A2 refined" else schemes):
+            for sc in job_schemes:
                 best: dict[tuple, dict] = {}
                 # each thread count and core in turn, a.repeat times; the baseline just before this core: the
                 # same machine state
@@ -713,8 +714,8 @@ def _bench(a: argparse.Namespace) -> int:
               f"{r['steps']!s:>6} {r['wall']:>8.2f} {r['pss']:>16.3e} {_e(r['pscpu']):>10} {r['fes']:>13.3e} "
               f"{r['sim_per_wall']:>12.3e}")
     t1 = min(a.threads)
-    for what, _, dx, _ in jobs:
-        for sc in (refined_schemes if what == "weir A2 refined" else schemes):
+    for what, _, dx, _, job_schemes in jobs:
+        for sc in job_schemes:
             base = next(r for r in rows if (r["what"], r["dx"], r["scheme_name"], r["threads"]) == (what, dx, sc, t1))
             for th in a.threads:
                 if th == t1:

@@ -109,12 +109,12 @@ static void pairlist_build(Sim *s)
     const int *cell = P->cell, *start = cl->start;
     const int varh = s->varh;
     const double h = s->h;
-    if (s->pl_start_cap < n + 1) {
+    if (s->pl_off_cap < n + 1) {
         free(s->pl_off);
         free(s->pl_len);
         s->pl_off = sph_alloc(sizeof(long) * (size_t)(n + 1), "the pair list");
         s->pl_len = sph_alloc(sizeof(int) * (size_t)(n + 1), "the pair list");
-        s->pl_start_cap = n + 1;
+        s->pl_off_cap = n + 1;
     }
     long *S = s->pl_off;
     int *N = s->pl_len;
@@ -219,12 +219,11 @@ void forces_compute_mode(Sim *s, int symmetric)
 {
     particles_reserve(s, s->P.n);
     particles_pad(&s->P, s->sc.rho0);
+    if (symmetric && (s->pl_gen != s->cl.gen || !s->pl_off)) pairlist_build(s); /* once per cell build */
     PairCtx k;
     make_ctx(s, &k);
     const ForceFn fn = forces_loop_fn(s->sc.kernel, s->sc.visc, s->sc.boundary, s->sc.density, symmetric, s->varh);
     if (symmetric) {
-        if (s->pl_gen != s->cl.gen || !s->pl_off) pairlist_build(s);
-        k.PL = s->pl, k.PLS = s->pl_off, k.PLN = s->pl_len, k.pl_n = s->pl_n;
         forces_chunks(s);
         fn(s, &k);                        /* EOS, pairs, sums and body force in one parallel region */
         contact_forces(s);                /* the wall geometry at short range (boundary_contact.h) */

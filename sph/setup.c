@@ -271,7 +271,7 @@ void sim_free(Sim *s)
     free(s->pl_off);
     free(s->pl_len);
     s->pl = NULL, s->pl_off = NULL, s->pl_len = NULL;
-    s->pl_cap = 0, s->pl_n = s->pl_start_cap = 0, s->pl_gen = 0;
+    s->pl_cap = 0, s->pl_n = s->pl_off_cap = 0, s->pl_gen = 0;
     walls_free(s);
     free(s->hmap.d);
     s->hmap.d = NULL;

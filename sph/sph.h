@@ -205,7 +205,7 @@ typedef struct {
     long *pl_off;
     int *pl_len;
     size_t pl_cap;
-    int pl_n, pl_start_cap;
+    int pl_n, pl_off_cap;
     long pl_gen;
     FILE *log;
     int log_errno;     /* a write to log.txt failed (errno; output.c), the run stops with an io_error */
